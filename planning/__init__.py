@@ -1,0 +1,1 @@
+"""Offline planning: scenarios, terrain, ZMP preview control and centroidal optimisation."""

@@ -1,0 +1,61 @@
+"""Zero Moment Point and centre of pressure from contact wrenches.
+
+For contact wrenches ``(f_i, tau_i)`` applied at points ``p_i`` (world frame, N
+and N m), the total moment about the world origin is
+``M = sum_i tau_i + p_i x f_i`` and the total force ``F = sum_i f_i``. The ZMP
+on the horizontal plane ``z = h`` is the point where the horizontal moment
+vanishes:
+
+    x = (h F_x - M_y) / F_z,    y = (h F_y + M_x) / F_z.
+
+The centre of pressure of one foot is the same construction in its sole frame
+(h = 0), mapped back to the world. The planner computes its ZMP with this
+function from planned wrenches and the evaluation from measured ones, on the
+same documented plane.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+MIN_NORMAL_FORCE = 1.0  # N; below it the ZMP is undefined and reported as NaN
+
+
+def zmp_from_wrenches(
+    points: np.ndarray, forces: np.ndarray, moments: np.ndarray, plane_height: float = 0.0
+) -> np.ndarray:
+    """ZMP (..., 3) on the plane ``z = plane_height``.
+
+    ``points``, ``forces`` and ``moments`` have shape (..., k, 3): k wrenches
+    applied at k points, optionally over leading time axes. Where the total
+    normal force is below ``MIN_NORMAL_FORCE`` the result is NaN.
+    """
+    points = np.asarray(points, dtype=float)
+    forces = np.asarray(forces, dtype=float)
+    moments = np.asarray(moments, dtype=float)
+    total_force = forces.sum(axis=-2)
+    total_moment = (moments + np.cross(points, forces)).sum(axis=-2)
+    normal = total_force[..., 2]
+    valid = normal > MIN_NORMAL_FORCE
+    safe = np.where(valid, normal, 1.0)
+    zmp = np.empty(total_force.shape)
+    zmp[..., 0] = (plane_height * total_force[..., 0] - total_moment[..., 1]) / safe
+    zmp[..., 1] = (plane_height * total_force[..., 1] + total_moment[..., 0]) / safe
+    zmp[..., 2] = plane_height
+    zmp[~valid] = np.nan
+    return zmp
+
+
+def centre_of_pressure(
+    sole_rotation: np.ndarray, sole_position: np.ndarray, force: np.ndarray, moment: np.ndarray
+) -> np.ndarray:
+    """Centre of pressure (world, m) of one foot from its wrench at the sole origin (world frame).
+
+    NaN when the normal force along the sole's z axis is below ``MIN_NORMAL_FORCE``.
+    """
+    local_force = sole_rotation.T @ force
+    local_moment = sole_rotation.T @ moment
+    if local_force[2] < MIN_NORMAL_FORCE:
+        return np.full(3, np.nan)
+    local = np.array([-local_moment[1] / local_force[2], local_moment[0] / local_force[2], 0.0])
+    return sole_position + sole_rotation @ local
