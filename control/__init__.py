@@ -1,0 +1,1 @@
+"""Online whole-body control: tasks, contacts, formulations, solvers and the three controllers."""

@@ -1,0 +1,79 @@
+"""The command a controller returns each control period, and the controller interface.
+
+Two actuation modes exist (chosen per run, see ``sim``):
+
+- ``position``: ``joint_positions`` (32,) rad and ``joint_velocities`` (32,) rad/s
+  tracked by the joint PD servo of the plant; ``joint_torques`` is an optional
+  feed-forward (N m) added to the servo's output.
+- ``torque``: ``joint_torques`` (32,) N m applied directly, held constant over
+  the control period (zero-order hold).
+
+Every controller (``stand``, ``ik``, ``tsid-position``, ``tsid-torque``) follows
+``Controller``: ``reset`` once with the initial measured state and the
+reference, then ``step`` once per control period.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from planning.reference import Reference
+    from sim.measurement import MeasuredState
+
+ACTUATION_MODES = ("position", "torque")
+
+
+class ControlError(RuntimeError):
+    """A controller cannot produce a command (infeasible QP, non-finite output); names the time."""
+
+    def __init__(self, time: float, problem: str):
+        self.time = time
+        self.problem = problem
+        super().__init__(f"t = {time:.3f} s: {problem}")
+
+
+@dataclass
+class Command:
+    """One control period's command to the plant."""
+
+    mode: str
+    joint_positions: np.ndarray | None = None  # (32,) rad, position mode
+    joint_velocities: np.ndarray | None = None  # (32,) rad/s, position mode
+    joint_torques: np.ndarray | None = None  # (32,) N m, torque mode (feed-forward in position mode)
+
+    def __post_init__(self) -> None:
+        if self.mode not in ACTUATION_MODES:
+            raise ValueError(f"unknown actuation mode {self.mode!r}")
+
+
+@dataclass
+class StepTiming:
+    """Wall time of one controller step (s): problem set-up and QP solve."""
+
+    setup: float = 0.0
+    solve: float = 0.0
+
+
+@dataclass
+class ControllerInfo:
+    """Signals a controller exposes for logging after each step (all optional)."""
+
+    desired_zmp: np.ndarray | None = None  # z* of Eq. 3
+    desired_com_acceleration: np.ndarray | None = None  # Eq. 4
+    extra: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+class Controller(Protocol):
+    """The interface the simulator and the pipeline drive."""
+
+    mode: str
+    last_timing: StepTiming
+    info: ControllerInfo
+
+    def reset(self, state: "MeasuredState", reference: "Reference") -> None: ...
+
+    def step(self, time: float, state: "MeasuredState", reference_index: int) -> Command: ...

@@ -1,0 +1,1 @@
+"""Pipelines: the ``talos-wbc`` command (plan, simulate, evaluate, reproduce) and its caches."""

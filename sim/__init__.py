@@ -1,0 +1,1 @@
+"""Simulation: TALOS as an Exudyn multibody model in frictional contact with the terrain."""
