@@ -20,6 +20,7 @@ class ZmpPreviewSettings:
     jerk_weight: float = 1e-6  # R on the CoM jerk
     sample_period: float = 0.005  # s, the preview controller's period
     swing_apex_height: float = 0.05  # m above the line joining lift-off and touch-down
+    com_height_offset: float = 0.0  # m added to the half-sitting CoM height (long steps need a lower CoM)
     dynamic_filter: bool = True
     filter_iterations: int = 1
     stored_period: float = 0.01  # s, the period the reference is stored at (resampled to 1 kHz on load)
@@ -41,6 +42,21 @@ class CentroidalSettings:
     min_com_to_ankle: float = 0.55  # m, reach lower bound
     whole_body_iterations: int = 1
     stored_period: float = 0.01  # s
+    # Added by the multi-contact planner (planning/centroidal_problem.py, trust_region_solver.py):
+    reach_horizontal: float = 0.25  # m, |c_x - a_x|, |c_y - a_y| bound of the CoM about each standing ankle
+    initial_trust_region: float = 0.3  # m and units of m g: trust radius r_0 of the first convex solve
+    max_refinements: int = 10  # refinements allowed beyond `refinements` until the gap tolerance holds
+    relaxation_tolerance: float = 1e-5  # N m, largest lever-arm relaxation gap accepted at convergence
+    step_tolerance: float = 1e-6  # m and units of m g, largest change of lever arm / total force at convergence
+    force_weight: float = 1.0  # on |f_corner / (m g)|^2 dt
+    tangential_force_weight: float = 10.0  # extra weight on the tangential part (keeps forces inside the cones)
+    force_rate_weight: float = 0.05  # on |delta f_corner / (m g)|^2 / dt (smooth loading, incl. lift-off/touch-down)
+    angular_momentum_weight: float = 100.0  # on |(k - k_target) / m|^2 dt  (m^2/s)
+    angular_momentum_rate_weight: float = 10.0  # on |k_dot / (m g)|^2 dt  (m)
+    com_tracking_weight: float = 1.0  # on the horizontal CoM distance to the nominal path, m^-2 s^-1
+    com_height_weight: float = 100.0  # on the CoM height error to the nominal height, m^-2 s^-1
+    osqp_tolerance: float = 1e-9  # OSQP eps_abs = eps_rel (solutions are polished)
+    ipopt_tolerance: float = 1e-9
 
 
 PLANNER_SETTINGS: dict[str, type] = {
