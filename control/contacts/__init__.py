@@ -1,0 +1,1 @@
+"""Rigid contacts of the soles with the terrain."""

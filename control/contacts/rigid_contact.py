@@ -1,0 +1,127 @@
+"""A rigid 6D sole contact with forces at its four corners.
+
+Variables: ``f = [f_1, f_2, f_3, f_4]`` (12,), the world-frame forces (N) the
+terrain applies at the four sole corners ``r_i`` (world offsets from the sole
+origin). Their wrench at the sole origin is ``w = G f`` with
+``G = [[I, I, I, I], [r_1x, r_2x, r_3x, r_4x]]`` (6x12), and their generalised
+force is ``J^T G f`` with ``J`` the world-aligned sole Jacobian.
+
+Constraints:
+- contact acceleration (priority 0): ``J dv + dJ v = -K_p e - K_d J v`` with
+  ``e`` the SE(3) error to the contact placement (6 rows);
+- linearised friction pyramid per corner, in the contact frame ``(t_1, t_2, n)``:
+  ``|f . t_k| <= mu f . n`` (4 rows each);
+- per-corner normal force ``f . n >= f_min / 4`` and total normal force
+  ``f_min <= sum_i f_i . n <= f_max(t)``.
+
+Force ramp: naive TSID switches a contact on and off in one step, which makes
+the contact forces and hence the torques jump. Here ``f_max(t)`` rises linearly
+from ``f_min`` to ``f_max`` over ``ramp_duration`` after creation and falls back
+to zero over ``ramp_duration`` before removal; while off, every force is bound to 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from control.robot_evaluation import RobotEvaluation
+from control.tasks.se3_task import placement_error
+
+CORNER_COUNT = 4
+FORCE_SIZE = 3 * CORNER_COUNT
+INEQUALITY_ROWS = 5 * CORNER_COUNT + 1  # 4 friction + 1 normal per corner, 1 total normal
+
+
+class ContactError(ValueError):
+    """Inconsistent contact parameters."""
+
+
+@dataclass
+class RigidContact:
+    name: str
+    frame_id: int
+    corners: np.ndarray  # (4, 3) in the sole frame, m
+    friction_coefficient: float = 0.7
+    minimum_normal_force: float = 0.0  # N, total
+    maximum_normal_force: float = 1500.0  # N, total
+    ramp_duration: float = 0.05  # s
+    kp: float = 30.0
+    kd: float = 11.0
+    reference: pin.SE3 = field(default_factory=pin.SE3.Identity)
+    active: bool = True
+    ramp_factor: float = 1.0  # in [0, 1]: f_max(t) / f_max
+
+    def __post_init__(self) -> None:
+        if self.corners.shape != (CORNER_COUNT, 3):
+            raise ContactError(f"contact {self.name}: corners must be (4, 3), got {self.corners.shape}")
+        if self.friction_coefficient <= 0.0:
+            raise ContactError(f"contact {self.name}: friction coefficient must be positive")
+        if not 0.0 <= self.minimum_normal_force <= self.maximum_normal_force:
+            raise ContactError(f"contact {self.name}: need 0 <= f_min <= f_max")
+
+    # -- geometry -----------------------------------------------------------------------------
+    def wrench_generator(self, placement: pin.SE3) -> np.ndarray:
+        """``G`` (6x12): corner forces (world) -> wrench at the sole origin (world)."""
+        offsets = self.corners @ placement.rotation.T
+        generator = np.zeros((6, FORCE_SIZE))
+        for i, r in enumerate(offsets):
+            generator[:3, 3 * i : 3 * i + 3] = np.eye(3)
+            generator[3:, 3 * i : 3 * i + 3] = pin.skew(r)
+        return generator
+
+    def force_jacobian_transpose(self, evaluation: RobotEvaluation) -> np.ndarray:
+        """``J^T G`` (38x12): corner forces -> generalised forces."""
+        placement, jacobian, _, _ = evaluation.frame(self.frame_id)
+        return jacobian.T @ self.wrench_generator(placement)
+
+    # -- motion constraint --------------------------------------------------------------------
+    def acceleration_constraint(self, evaluation: RobotEvaluation) -> tuple[np.ndarray, np.ndarray]:
+        """``J`` and ``-K_p e - K_d J v - dJ v`` such that ``J dv = b`` (here e = M* (-) M)."""
+        placement, jacobian, twist, drift = evaluation.frame(self.frame_id)
+        desired = self.kp * placement_error(placement, self.reference) - self.kd * twist
+        return jacobian, desired - drift
+
+    # -- force constraints --------------------------------------------------------------------
+    def force_inequalities(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(C, l, u)`` with ``l <= C f <= u`` (21 rows), in the frame of ``reference``."""
+        rotation = self.reference.rotation
+        tangent_1, tangent_2, normal = rotation[:, 0], rotation[:, 1], rotation[:, 2]
+        mu = self.friction_coefficient
+        rows = np.zeros((INEQUALITY_ROWS, FORCE_SIZE))
+        lower = np.full(INEQUALITY_ROWS, -np.inf)
+        upper = np.zeros(INEQUALITY_ROWS)
+        for i in range(CORNER_COUNT):
+            block = slice(3 * i, 3 * i + 3)
+            for k, (sign, tangent) in enumerate(((1, tangent_1), (-1, tangent_1), (1, tangent_2), (-1, tangent_2))):
+                rows[4 * i + k, block] = sign * tangent - mu * normal
+            normal_row = 4 * CORNER_COUNT + i
+            rows[normal_row, block] = normal
+            rows[-1, block] = normal
+        if self.active:
+            maximum = self.maximum_normal_force * self.ramp_factor
+            minimum = min(self.minimum_normal_force, maximum)
+            lower[4 * CORNER_COUNT : 5 * CORNER_COUNT] = minimum / CORNER_COUNT
+            upper[4 * CORNER_COUNT : 5 * CORNER_COUNT] = np.inf
+            lower[-1], upper[-1] = minimum, maximum
+        else:
+            # Off: every normal component is zero, so the pyramid forces the tangential ones to zero.
+            lower[4 * CORNER_COUNT :] = 0.0
+            upper[4 * CORNER_COUNT :] = 0.0
+        return rows, lower, upper
+
+    def schedule(self, time: float, intervals: np.ndarray) -> None:
+        """Set ``active`` and ``ramp_factor`` from the planned stance intervals [start, end) (s)."""
+        self.active, self.ramp_factor = False, 0.0
+        for start, end in np.asarray(intervals).reshape(-1, 2):
+            if start - 1e-9 <= time < end - 1e-9:
+                self.active = True
+                rise = (time - start) / self.ramp_duration if np.isfinite(start) else np.inf
+                fall = (end - time) / self.ramp_duration if np.isfinite(end) else np.inf
+                self.ramp_factor = float(np.clip(min(rise, fall), 0.0, 1.0))
+                # The initial stance (starting at the beginning of the run) carries load at once.
+                if start <= 1e-9:
+                    self.ramp_factor = float(np.clip(fall, 0.0, 1.0))
+                return

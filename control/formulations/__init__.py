@@ -1,0 +1,1 @@
+"""Formulations: how tasks and contacts become the QPs the solvers take."""

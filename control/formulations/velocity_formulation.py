@@ -1,0 +1,48 @@
+"""Velocity-level inverse kinematics as a lexicographic QP (controller 1, section III-A).
+
+Unknown: the generalised velocity ``v`` (38,), free flyer included. Level ``k``
+stacks the rows ``J v = dx* + K_p (x* (-) x)`` (Eq. 7) of its tasks; the joint
+position and velocity limits bound ``v[6:]`` at every level. The cascade
+(``LexicographicCascade``) keeps the optimum of each level while solving the
+next, so the priorities are strict.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from control.robot_evaluation import RobotEvaluation
+from control.solvers.lexicographic_cascade import CascadeResult, LexicographicCascade
+from control.tasks.joint_limits import JointLimitBounds
+from control.tasks.task_rows import TaskRows
+
+
+def stack_rows(name: str, rows: Sequence[TaskRows]) -> TaskRows:
+    return TaskRows(name, np.vstack([r.matrix for r in rows]), np.concatenate([r.target for r in rows]))
+
+
+class VelocityFormulation:
+    """``levels`` is a list of lists of tasks (each with ``velocity_rows(evaluation)``)."""
+
+    def __init__(self, levels: Sequence[Sequence], joint_limits: JointLimitBounds, cascade: LexicographicCascade):
+        self.levels = levels
+        self.joint_limits = joint_limits
+        self.cascade = cascade
+        nv = 38
+        self._limit_matrix = np.hstack([np.zeros((nv - 6, 6)), np.eye(nv - 6)])
+        self.last_levels: list[TaskRows] = []
+
+    def build(self, evaluation: RobotEvaluation) -> tuple[list[TaskRows], np.ndarray, np.ndarray, np.ndarray]:
+        levels = [
+            stack_rows(f"level {k}", [task.velocity_rows(evaluation) for task in tasks])
+            for k, tasks in enumerate(self.levels)
+        ]
+        lower, upper = self.joint_limits.velocity_bounds(evaluation.q)
+        return levels, self._limit_matrix, lower, upper
+
+    def solve(self, evaluation: RobotEvaluation) -> CascadeResult:
+        levels, matrix, lower, upper = self.build(evaluation)
+        self.last_levels = levels
+        return self.cascade.solve(levels, matrix, lower, upper)

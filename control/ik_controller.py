@@ -1,0 +1,102 @@
+"""Controller 1, *IK*: DCM + CoM admittance + lexicographic velocity IK, in position mode (Fig. 2).
+
+Levels (priority 0 highest): both feet SE(3) (stance feet held on their
+footstep with ``K_pcontacts``, swing feet tracking the plan with ``K_pfeet``),
+CoM height, CoM horizontal (the admittance output), waist orientation, posture
+toward half-sitting; joint limits bound ``v`` at every level. The solution
+``v`` is integrated on the controller's own state, ``q <- q (+) v dt``
+(section III-C), and sent as joint position and velocity commands. The measured
+state is used only for the CoM, DCM and ZMP of the stabiliser.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from control.command import Command, ControlError, ControllerInfo, StepTiming
+from control.formulations.velocity_formulation import VelocityFormulation
+from control.gains import IKGains
+from control.measured_centroid import MeasuredCentroid
+from control.reference_sample import ReferenceReader
+from control.robot_evaluation import RobotEvaluation
+from control.solvers.lexicographic_cascade import LexicographicCascade
+from control.solvers.proxsuite_solver import ProxsuiteSolver
+from control.solvers.quadratic_program import QPError
+from control.stabilizer import Stabilizer
+from control.tasks.com_task import CoMTask
+from control.tasks.joint_limits import JointLimitBounds
+from control.tasks.orientation_task import OrientationTask
+from control.tasks.posture_task import PostureTask
+from control.tasks.se3_task import SE3Task
+from robot.talos import FOOT_NAMES, RobotDescription, load_talos
+
+
+class IKController:
+    mode = "position"
+
+    def __init__(self, robot: RobotDescription | None = None, gains: IKGains | None = None, period: float = 0.001,
+                 solver_factory=ProxsuiteSolver):
+        self.robot = robot or load_talos()
+        self.gains = gains or IKGains()
+        self.period = period
+        g = self.gains
+        self.evaluation = RobotEvaluation(self.robot)
+        self.centroid = MeasuredCentroid(self.robot)
+        self.foot_tasks = {
+            foot: SE3Task(f"{foot} foot", self.robot.feet[foot].sole_frame_id, kp=g.feet) for foot in FOOT_NAMES
+        }
+        self.com_height_task = CoMTask("com height", kp=g.com_height, axes=(2,))
+        self.com_task = CoMTask("com horizontal", kp=g.com, axes=(0, 1))
+        self.waist_task = OrientationTask("waist", self.robot.waist_frame_id, kp=g.waist)
+        self.posture_task = PostureTask("posture", g.posture, 0.0, self.robot.half_sitting[7:].copy())
+        self.formulation = VelocityFormulation(
+            levels=[
+                list(self.foot_tasks.values()),
+                [self.com_height_task],
+                [self.com_task],
+                [self.waist_task],
+                [self.posture_task],
+            ],
+            joint_limits=JointLimitBounds(self.robot.limits, period),
+            cascade=LexicographicCascade(solver_factory),
+        )
+        self.last_timing = StepTiming()
+        self.info = ControllerInfo()
+
+    def reset(self, state, reference) -> None:
+        self.reader = ReferenceReader(reference)
+        self.omega = float(reference.metadata["omega"])
+        self.stabilizer = Stabilizer(self.gains.stabilizer, self.omega, self.period)
+        self.stabilizer.reset(self.reader.sample(0))
+        self.q = np.array(state.q, dtype=float)
+        self.v = np.zeros(self.robot.nv)
+
+    def step(self, time_now: float, state, reference_index: int) -> Command:
+        start = time.perf_counter()
+        sample = self.reader.sample(reference_index)
+        _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
+        com = self.stabilizer.step(sample, dcm, state.zmp)
+        for foot, task in self.foot_tasks.items():
+            reference = sample.feet[foot]
+            task.kp = self.gains.contacts if reference.in_contact else self.gains.feet
+            task.set_reference(reference.placement, reference.twist, reference.acceleration)
+        self.com_height_task.set_reference(*com)
+        self.com_task.set_reference(*com)
+        self.waist_task.set_reference(sample.waist_rotation, sample.waist_angular_velocity, np.zeros(3))
+        self.evaluation.update(self.q, self.v)
+        try:
+            result = self.formulation.solve(self.evaluation)
+        except QPError as error:
+            raise ControlError(time_now, f"IK cascade failed: {error}") from error
+        velocity = result.x
+        if not np.all(np.isfinite(velocity)):
+            raise ControlError(time_now, "IK returned a non-finite velocity")
+        self.v = velocity
+        self.q = pin.integrate(self.robot.model, self.q, velocity * self.period)
+        total = time.perf_counter() - start
+        self.last_timing = StepTiming(setup=total - result.solve_time, solve=result.solve_time)
+        self.info = ControllerInfo(desired_zmp=self.stabilizer.desired_zmp.copy(), desired_com_acceleration=com[2])
+        return Command("position", joint_positions=self.q[7:].copy(), joint_velocities=velocity[6:].copy())

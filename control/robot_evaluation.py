@@ -1,0 +1,78 @@
+"""One pinocchio evaluation of TALOS per control step, shared by every task and contact.
+
+At a state (q, v) we compute once, with ``pin.computeAllTerms`` and
+``pin.computeCentroidalMomentumTimeVariation`` at zero acceleration:
+
+- the joint-space inertia ``M`` (38x38, kg, kg m, kg m^2; symmetrised because
+  pinocchio fills only its upper triangle) and the non-linear effects
+  ``h = C(q, v) v + g(q)`` (N, N m),
+- the joint Jacobians (from which any frame Jacobian is read without a new pass),
+- the centre of mass ``c`` (m), its Jacobian ``J_c`` (3x38) and the centroidal
+  momentum matrix ``A_G`` (6x38), with ``h_G = A_G v = [m dc, k_c]``,
+- the drifts: the classical frame accelerations at ``dv = 0`` (``dJ v``) read from
+  ``data.a``, and ``dA_G v`` (the centroidal momentum rate at ``dv = 0``), whose
+  linear part divided by the mass is the CoM drift ``dJ_c v`` (m/s^2).
+
+Frame quantities are expressed LOCAL_WORLD_ALIGNED: the origin velocity of the
+frame and the body angular velocity, both in world axes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from robot.talos import RobotDescription
+
+WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED
+
+
+class RobotEvaluation:
+    """The cached rigid-body quantities of one state; call ``update(q, v)`` once per step."""
+
+    def __init__(self, robot: RobotDescription):
+        self.robot = robot
+        self.model: pin.Model = robot.model
+        self.data: pin.Data = robot.model.createData()
+        self.mass = robot.mass
+        self.q = np.array(robot.half_sitting)
+        self.v = np.zeros(robot.nv)
+        self._zero_acceleration = np.zeros(robot.nv)
+        self._frame_cache: dict[int, tuple] = {}
+        self.update(self.q, self.v)
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Evaluate the model at (q, v): the one pinocchio pass of the control step."""
+        self.q = np.asarray(q, dtype=float)
+        self.v = np.asarray(v, dtype=float)
+        model, data = self.model, self.data
+        pin.computeAllTerms(model, data, self.q, self.v)
+        # Zero-acceleration forward pass: fills data.a with the drifts and data.dhg with dA_G v.
+        pin.computeCentroidalMomentumTimeVariation(model, data, self.q, self.v, self._zero_acceleration)
+        upper = np.triu(data.M)
+        self.mass_matrix = upper + np.triu(upper, 1).T
+        self.nonlinear_effects = data.nle.copy()
+        self.com = data.com[0].copy()
+        self.com_jacobian = data.Jcom.copy()
+        self.centroidal_matrix = data.Ag.copy()
+        momentum = data.hg
+        self.centroidal_momentum = np.concatenate([momentum.linear, momentum.angular])
+        rate = data.dhg
+        self.centroidal_drift = np.concatenate([rate.linear, rate.angular])
+        self.com_velocity = self.centroidal_momentum[:3] / self.mass
+        self.com_drift = self.centroidal_drift[:3] / self.mass
+        self._frame_cache.clear()
+
+    def frame(self, frame_id: int) -> tuple[pin.SE3, np.ndarray, np.ndarray, np.ndarray]:
+        """Placement, Jacobian (6x38), twist (6,) and drift dJ v (6,) of a frame, world aligned."""
+        cached = self._frame_cache.get(frame_id)
+        if cached is not None:
+            return cached
+        model, data = self.model, self.data
+        placement = pin.updateFramePlacement(model, data, frame_id).copy()
+        jacobian = pin.getFrameJacobian(model, data, frame_id, WORLD_ALIGNED)
+        twist = jacobian @ self.v
+        drift = pin.getFrameClassicalAcceleration(model, data, frame_id, WORLD_ALIGNED).vector.copy()
+        result = (placement, jacobian, twist, drift)
+        self._frame_cache[frame_id] = result
+        return result

@@ -1,0 +1,1 @@
+"""Quadratic-programming back ends (proxsuite dense, OSQP) and the lexicographic cascade built on them."""

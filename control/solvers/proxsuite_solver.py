@@ -1,0 +1,75 @@
+"""proxsuite ProxQP (dense) kept alive between control steps and warm-started.
+
+The problem object is created once per problem size; the first call uses
+``init`` then ``solve`` cold, later calls ``update`` the matrices and warm-start
+from the previous solution. (proxsuite 0.8 crashes when the warm-start mode is
+set before the first ``solve``, hence the switch after it.)
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import proxsuite
+
+from control.solvers.quadratic_program import QPError, QPSolution, QuadraticProgram
+
+INFINITY = 1e20  # proxsuite treats |bound| >= this as unbounded in practice
+
+
+class ProxsuiteSolver:
+    def __init__(self, absolute_tolerance: float = 1e-9, relative_tolerance: float = 0.0, max_iterations: int = 1000):
+        self.absolute_tolerance = absolute_tolerance
+        self.relative_tolerance = relative_tolerance
+        self.max_iterations = max_iterations
+        self._problem = None
+        self._dimensions: tuple[int, int, int] | None = None
+        self._solved_once = False
+
+    def _configure(self, problem) -> None:
+        settings = problem.settings
+        settings.eps_abs = self.absolute_tolerance
+        settings.eps_rel = self.relative_tolerance
+        settings.max_iter = self.max_iterations
+        settings.verbose = False
+
+    def solve(self, program: QuadraticProgram) -> QPSolution:
+        lower = np.clip(program.inequality_lower, -INFINITY, INFINITY)
+        upper = np.clip(program.inequality_upper, -INFINITY, INFINITY)
+        dimensions = program.dimensions
+        dense = proxsuite.proxqp.dense
+        start = time.perf_counter()
+        if dimensions != self._dimensions:
+            self._problem = dense.QP(*dimensions)
+            self._configure(self._problem)
+            self._problem.settings.initial_guess = proxsuite.proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+            self._problem.init(
+                program.hessian, program.gradient, program.equality_matrix, program.equality_vector,
+                program.inequality_matrix, lower, upper,
+            )
+            self._dimensions = dimensions
+            self._solved_once = False
+        else:
+            self._problem.update(
+                program.hessian, program.gradient, program.equality_matrix, program.equality_vector,
+                program.inequality_matrix, lower, upper,
+            )
+        self._problem.solve()
+        if not self._solved_once:
+            self._problem.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            self._solved_once = True
+        elapsed = time.perf_counter() - start
+        results = self._problem.results
+        status = results.info.status
+        if status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(results.x)):
+            # Drop the warm start: the next call begins cold.
+            self._dimensions = None
+            raise QPError(f"proxsuite: {status} after {results.info.iter} iterations")
+        return QPSolution(
+            x=results.x.copy(),
+            equality_multipliers=results.y.copy(),
+            inequality_multipliers=results.z.copy(),
+            iterations=int(results.info.iter),
+            solve_time=elapsed,
+        )

@@ -1,0 +1,52 @@
+"""Joint position and velocity limits as bounds on the 32 joint rows of ``v`` or ``dv``.
+
+Velocity level (one control period ``dt``, s): the next position stays inside
+``[q_min, q_max]`` and the rate inside ``[-v_max, v_max]``:
+``max(-v_max, (q_min - q)/dt) <= v_j <= min(v_max, (q_max - q)/dt)``.
+
+Acceleration level: the same two limits reached after one period with the
+semi-implicit Euler integration ``v+ = v + dv dt``, ``q+ = q + v+ dt``:
+``max((-v_max - v)/dt, (q_min - q - v dt)/dt^2) <= dv_j <= min((v_max - v)/dt, (q_max - q - v dt)/dt^2)``.
+A margin (rad) keeps a small gap to the URDF limits. When the current state is
+already inside the margin (or outside), the bounds are widened so that they never
+demand more than stopping the joint, and the QP stays feasible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot.talos import JointLimits
+
+
+@dataclass
+class JointLimitBounds:
+    limits: JointLimits
+    period: float
+    position_margin: float = 0.005  # rad
+    velocity_scale: float = 1.0
+
+    def velocity_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        joints = q[7:]
+        vmax = self.velocity_scale * self.limits.velocity
+        lower = np.maximum(-vmax, (self.limits.position_lower + self.position_margin - joints) / self.period)
+        upper = np.minimum(vmax, (self.limits.position_upper - self.position_margin - joints) / self.period)
+        return np.minimum(lower, 0.0), np.maximum(upper, 0.0)
+
+    def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        joints, rates, dt = q[7:], v[6:], self.period
+        vmax = self.velocity_scale * self.limits.velocity
+        lower = np.maximum(
+            (-vmax - rates) / dt, (self.limits.position_lower + self.position_margin - joints - rates * dt) / dt**2
+        )
+        upper = np.minimum(
+            (vmax - rates) / dt, (self.limits.position_upper - self.position_margin - joints - rates * dt) / dt**2
+        )
+        # Never demand more than stopping the joint within one period (a joint at or past its
+        # limit, like the grippers closed at 0 in half-sitting, must not be thrown back).
+        stop = -rates / dt
+        lower = np.minimum(lower, np.maximum(stop, 0.0))
+        upper = np.maximum(upper, np.minimum(stop, 0.0))
+        return lower, upper

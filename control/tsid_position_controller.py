@@ -1,0 +1,65 @@
+"""Controller 2, *TSID position*: DCM + CoM admittance + the TSID weighted QP, in position mode (Fig. 2).
+
+The QP is evaluated on the controller's own integrated state (section III-C):
+``v <- v + dv dt``, ``q <- q (+) v dt`` (semi-implicit Euler), and the joint
+part of ``(q, v)`` is sent to the joint servos. The measured state is used only
+for the CoM, DCM and ZMP of the stabiliser, whose CoM reference the QP's CoM task tracks.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from control.command import Command, ControlError, ControllerInfo, StepTiming
+from control.gains import TSIDGains, tsid_position_gains
+from control.measured_centroid import MeasuredCentroid
+from control.reference_sample import ReferenceReader
+from control.solvers.proxsuite_solver import ProxsuiteSolver
+from control.solvers.quadratic_program import QPError
+from control.stabilizer import Stabilizer
+from control.tsid_problem import TSIDProblem
+from robot.talos import RobotDescription, load_talos
+
+
+class TSIDPositionController:
+    mode = "position"
+
+    def __init__(self, robot: RobotDescription | None = None, gains: TSIDGains | None = None, period: float = 0.001,
+                 solver=None):
+        self.robot = robot or load_talos()
+        self.gains = gains or tsid_position_gains()
+        self.period = period
+        self.problem = TSIDProblem(self.robot, self.gains, period, solver or ProxsuiteSolver())
+        self.centroid = MeasuredCentroid(self.robot)
+        self.last_timing = StepTiming()
+        self.info = ControllerInfo()
+
+    def reset(self, state, reference) -> None:
+        self.reader = ReferenceReader(reference)
+        self.omega = float(reference.metadata["omega"])
+        self.stabilizer = Stabilizer(self.gains.stabilizer, self.omega, self.period)
+        self.stabilizer.reset(self.reader.sample(0))
+        self.q = np.array(state.q, dtype=float)
+        self.v = np.zeros(self.robot.nv)
+
+    def step(self, time_now: float, state, reference_index: int) -> Command:
+        start = time.perf_counter()
+        sample = self.reader.sample(reference_index)
+        _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
+        com = self.stabilizer.step(sample, dcm, state.zmp)
+        self.problem.set_references(self.reader, sample, com)
+        try:
+            solution = self.problem.solve(self.q, self.v)
+        except QPError as error:
+            raise ControlError(time_now, f"TSID QP failed: {error}") from error
+        if not np.all(np.isfinite(solution.acceleration)):
+            raise ControlError(time_now, "TSID returned a non-finite acceleration")
+        self.v = self.v + solution.acceleration * self.period
+        self.q = pin.integrate(self.robot.model, self.q, self.v * self.period)
+        total = time.perf_counter() - start
+        self.last_timing = StepTiming(setup=total - solution.qp.solve_time, solve=solution.qp.solve_time)
+        self.info = ControllerInfo(desired_zmp=self.stabilizer.desired_zmp.copy(), desired_com_acceleration=com[2])
+        return Command("position", joint_positions=self.q[7:].copy(), joint_velocities=self.v[6:].copy())
