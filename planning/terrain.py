@@ -11,8 +11,8 @@ A surface is the top face of a solid the feet may stand on. Two kinds exist:
   radians here). The box extends ``thickness`` below its top face.
 
 The plane of a surface is ``{p : n . p = offset}`` with unit normal ``n``.
-A sole placed on a surface has its z axis along ``n`` and its heading (x axis)
-the projection of the requested yaw direction onto the plane.
+A sole placed on a surface has its z axis along ``n`` and its x axis in the
+plane, pointing along the requested yaw direction when seen from above.
 """
 
 from __future__ import annotations
@@ -116,9 +116,10 @@ class Surface:
     def sole_pose(self, x: float, y: float, yaw: float) -> np.ndarray:
         """Homogeneous pose (4, 4) of a sole frame resting at (x, y) with heading ``yaw``."""
         normal = self.normal
+        # The x axis lies in the plane and, seen from above, points along the heading.
         heading = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-        x_axis = heading - (heading @ normal) * normal
-        x_axis /= np.linalg.norm(x_axis)
+        heading[2] = -(normal[0] * heading[0] + normal[1] * heading[1]) / normal[2]
+        x_axis = heading / np.linalg.norm(heading)
         y_axis = np.cross(normal, x_axis)
         pose = np.eye(4)
         pose[:3, :3] = np.column_stack([x_axis, y_axis, normal])
