@@ -1,0 +1,98 @@
+"""The standing controller: hold the reference's first posture.
+
+*position* mode: command ``q_des = posture(0)``, ``v_des = 0``; the plant's
+joint servo does the rest.
+
+*torque* mode: quasi-static feedforward plus joint PD,
+
+    tau = g_j(q) - J_j(q)^T f + Kp (q_des - q_j) - Kd v_j,
+
+where ``f`` (12,) stacks both feet's wrenches (LOCAL_WORLD_ALIGNED at the
+soles) and is the minimum-norm solution of the floating-base rows of the
+static equation ``g_b(q) = J_b(q)^T f`` (the 6 unactuated rows of
+``g = S^T tau + J^T f``), computed with ``numpy.linalg.lstsq``. The PD gains
+are scaled by each joint's effective inertia ``I_j = M_jj(q_des)`` (the
+diagonal of pinocchio's CRBA mass matrix): ``Kp = I_j w^2``, ``Kd = 2 zeta
+I_j w``, so every joint has the same closed-loop bandwidth ``w``. Uniform
+gains computed outside the integrator at 1 kHz diverge on the light distal
+joints (gripper, wrist: ``Kd T / I_j >> 2``); with ``w T << 1`` the
+zero-order hold is stable on every joint.
+"""
+
+from __future__ import annotations
+
+import time as clock
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from control.command import Command, ControllerInfo, StepTiming
+from robot.talos import FOOT_NAMES, RobotDescription
+
+
+@dataclass(frozen=True)
+class StandingSettings:
+    """Torque-mode PD bandwidth (rad/s) and damping ratio."""
+
+    bandwidth: float = 60.0
+    damping_ratio: float = 1.0
+
+
+class StandingController:
+    """Holds the reference's initial posture in position or torque mode."""
+
+    name = "stand"
+
+    def __init__(self, robot: RobotDescription, mode: str = "position", settings: StandingSettings = StandingSettings()):
+        if mode not in ("position", "torque"):
+            raise ValueError(f"unknown actuation mode {mode!r}")
+        self.robot = robot
+        self.mode = mode
+        self.settings = settings
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.last_timing = StepTiming()
+        self.info = ControllerInfo()
+        self.posture = robot.half_sitting[7:].copy()
+        self.kp = np.zeros(robot.n_actuated)
+        self.kd = np.zeros(robot.n_actuated)
+
+    def reset(self, state, reference) -> None:
+        self.posture = np.array(reference.posture[0], dtype=float)
+        if self.mode == "torque":
+            mass_matrix = pin.crba(self.model, self.data, reference.configuration(0))
+            inertia = np.diag(mass_matrix)[6:]
+            w, zeta = self.settings.bandwidth, self.settings.damping_ratio
+            self.kp = inertia * w**2
+            self.kd = 2.0 * zeta * inertia * w
+
+    def feedforward(self, q: np.ndarray) -> np.ndarray:
+        """Joint torques (32,) balancing gravity with the minimum-norm foot wrenches at ``q``."""
+        model, data = self.model, self.data
+        gravity = pin.computeGeneralizedGravity(model, data, q)
+        pin.computeJointJacobians(model, data, q)
+        jacobian = np.vstack(
+            [
+                pin.getFrameJacobian(model, data, self.robot.feet[foot].sole_frame_id, pin.LOCAL_WORLD_ALIGNED)
+                for foot in FOOT_NAMES
+            ]
+        )
+        wrenches, *_ = np.linalg.lstsq(jacobian[:, :6].T, gravity[:6], rcond=None)
+        return gravity[6:] - jacobian[:, 6:].T @ wrenches
+
+    def step(self, time: float, state, reference_index: int) -> Command:
+        start = clock.perf_counter()
+        if self.mode == "position":
+            command = Command(
+                mode="position", joint_positions=self.posture.copy(), joint_velocities=np.zeros_like(self.posture)
+            )
+        else:
+            torques = (
+                self.feedforward(state.q)
+                + self.kp * (self.posture - state.q[7:])
+                - self.kd * state.v[6:]
+            )
+            command = Command(mode="torque", joint_torques=torques)
+        self.last_timing = StepTiming(setup=0.0, solve=clock.perf_counter() - start)
+        return command

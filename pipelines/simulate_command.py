@@ -1,0 +1,150 @@
+"""``talos-wbc simulate``: run one controller on one scenario's cached reference.
+
+The reference is read from ``data/references/NAME.npz`` (never planned here)
+and resampled to the control period. The scenario name ``standing`` needs no
+reference: half-sitting on flat ground held for ``duration`` (3 s by default).
+The run log is written atomically (``sim.run_log``).
+
+Overrides (``simulate(..., **overrides)``, ``--set key=value`` on the command
+line): ``mode`` and the controller's own options go to the controller factory;
+fields of ``PlantSettings`` (``integrator_step``, ``spectral_radius``, ...),
+of ``ContactParameters`` (``friction``, ``sphere_stiffness``, ...) and of
+``FallThresholds`` go to the simulator.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from pathlib import Path
+
+from control.registry import CONTROLLERS, make_controller
+from planning.reference import load_reference, reference_path
+from planning.scenario import load_scenario
+from robot.talos import load_talos
+from sim.closed_loop import ClosedLoopSettings, run_closed_loop
+from sim.fall_detection import FallThresholds
+from sim.plant import PlantSettings
+from sim.run_log import RunLog
+from sim.standing_reference import standing_reference
+from sim.standing_stance import flat_ground_stance
+
+STANDING_SCENARIO = "standing"
+STANDING_DURATION = 3.0  # s
+RUN_DIRECTORY = Path("runs")
+
+
+class SimulationOverrideError(ValueError):
+    """An override names no setting of the simulator or controller."""
+
+
+def _field_names(kind) -> set[str]:
+    return {f.name for f in dataclasses.fields(kind)}
+
+
+def _split_overrides(overrides: dict) -> tuple[dict, dict, dict, dict]:
+    plant_names = _field_names(PlantSettings) - {"contact", "servo"}
+    contact_names = _field_names(type(PlantSettings().contact))
+    fall_names = _field_names(FallThresholds)
+    plant, contact, fall, controller = {}, {}, {}, {}
+    for key, value in overrides.items():
+        if key in plant_names:
+            plant[key] = value
+        elif key in contact_names:
+            contact[key] = value
+        elif key in fall_names:
+            fall[key] = value
+        else:
+            controller[key] = value
+    return plant, contact, fall, controller
+
+
+def simulate(
+    scenario: str,
+    controller: str,
+    log_path: Path | None = None,
+    duration: float | None = None,
+    progress: bool = True,
+    **overrides,
+) -> RunLog:
+    """Simulate ``controller`` on ``scenario``; save the log to ``log_path`` when given."""
+    robot = load_talos()
+    plant_overrides, contact_overrides, fall_overrides, controller_options = _split_overrides(overrides)
+    base = PlantSettings(**plant_overrides)
+    plant = dataclasses.replace(base, contact=dataclasses.replace(base.contact, **contact_overrides))
+    settings = ClosedLoopSettings(plant=plant, fall=FallThresholds(**fall_overrides), duration=duration)
+    if scenario == STANDING_SCENARIO:
+        stance = flat_ground_stance(robot)
+        terrain = stance.scenario()
+        reference = standing_reference(
+            robot, stance.q, duration or STANDING_DURATION, plant.control_period, scenario=STANDING_SCENARIO
+        )
+    else:
+        terrain = load_scenario(scenario)
+        reference = load_reference(reference_path(scenario), period=plant.control_period)
+    try:
+        instance = make_controller(controller, robot, **controller_options)
+    except TypeError as error:
+        raise SimulationOverrideError(f"controller {controller!r} rejects the overrides: {error}") from error
+    if progress:
+        print(f"simulating {controller} ({instance.mode}) on {scenario}", file=sys.stderr, flush=True)
+    log = run_closed_loop(terrain, reference, instance, settings, robot=robot, progress=progress)
+    log.metadata["controller"] = controller
+    log.metadata["scenario"] = scenario
+    if log_path is not None:
+        log.save(log_path)
+    return log
+
+
+def _parse_value(text: str):
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    return text
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--scenario", default=STANDING_SCENARIO, help="scenario name, or 'standing' (flat, no reference)")
+    parser.add_argument("--controller", default="stand", choices=sorted(CONTROLLERS))
+    parser.add_argument("--mode", choices=("position", "torque"), help="actuation mode (controllers that have both)")
+    parser.add_argument("--duration", type=float, help="simulated seconds (default: the reference's duration)")
+    parser.add_argument("--output", type=Path, help="run log path (default runs/SCENARIO/CONTROLLER.npz)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="simulator or controller override")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+def run(arguments: argparse.Namespace) -> int:
+    overrides = {}
+    for item in arguments.set:
+        key, separator, value = item.partition("=")
+        if not separator:
+            print(f"talos-wbc simulate: --set expects KEY=VALUE, got {item!r}", file=sys.stderr)
+            return 2
+        overrides[key] = _parse_value(value)
+    if arguments.mode is not None:
+        overrides["mode"] = arguments.mode
+    suffix = f"-{arguments.mode}" if arguments.mode else ""
+    output = arguments.output or RUN_DIRECTORY / arguments.scenario / f"{arguments.controller}{suffix}.npz"
+    log = simulate(
+        arguments.scenario,
+        arguments.controller,
+        log_path=output,
+        duration=arguments.duration,
+        progress=not arguments.quiet,
+        **overrides,
+    )
+    metadata = log.metadata
+    event = "" if metadata["event_time"] is None else f" at t = {metadata['event_time']:.3f} s"
+    print(
+        f"{arguments.scenario} / {arguments.controller} ({metadata['mode']}): {metadata['status']}{event}; "
+        f"{metadata['simulated_time']:.2f} s simulated, real-time factor {metadata['real_time_factor']:.2f}; "
+        f"log {output}"
+    )
+    if metadata["message"]:
+        print(f"  {metadata['message']}")
+    return 0 if metadata["status"] == "completed" else 1

@@ -1,0 +1,287 @@
+"""The closed-loop runner: plant + controller at the control period, logged as a ``RunLog``.
+
+At each control instant ``t_k = k T`` (T = control period, 1 ms by default)
+the runner senses the plant, evaluates the measured CoM ``c``, its velocity,
+the DCM ``xi = c + c_dot / omega`` and the centroidal angular momentum with
+pinocchio on the measured (q, v), checks for a fall, asks the controller for
+a command at reference sample ``min(k, N - 1)`` and hands it to the plant for
+the period ``[t_k, t_k+1)``. Row k of every channel is that instant.
+
+The run ends early, keeping the log so far, on: a fall (``fell``), a
+non-finite command or a ``ControlError`` (``controller_error``), a non-finite
+state or an integrator failure (``integrator_failed``). ``event_time`` is the
+instant of the event. Wall time is split between the controller, the rest of
+the Python side (sensing, logging) and Exudyn.
+"""
+
+from __future__ import annotations
+
+import sys
+import time as clock
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from control.command import Command, ControlError
+from planning.reference import Reference
+from planning.scenario import Scenario
+from robot.talos import FOOT_NAMES, RobotDescription, load_talos
+from sim.fall_detection import FallDetector, FallThresholds
+from sim.plant import PlantError, PlantSettings, TalosPlant
+from sim.run_log import RunLog
+from sim.terrain_contact import sole_sphere_points
+
+GRAVITY_NORM = 9.81
+
+
+@dataclass(frozen=True)
+class ClosedLoopSettings:
+    """Everything that defines a simulated run besides scenario, reference and controller."""
+
+    plant: PlantSettings = field(default_factory=PlantSettings)
+    fall: FallThresholds = field(default_factory=FallThresholds)
+    duration: float | None = None  # s; None: the reference's duration
+
+    @property
+    def control_period(self) -> float:
+        return self.plant.control_period
+
+
+class _Recorder:
+    """Preallocated channels, filled row by row."""
+
+    def __init__(self, count: int):
+        self.count = count
+        self.rows = 0
+        self.channels: dict[str, np.ndarray] = {}
+
+    def put(self, row: int, name: str, value, dtype=float) -> None:
+        array = self.channels.get(name)
+        if array is None:
+            shape = np.shape(value)
+            array = np.full((self.count,) + shape, np.nan if dtype is float else False, dtype=dtype)
+            self.channels[name] = array
+        array[row] = value
+
+    def result(self) -> dict[str, np.ndarray]:
+        return {name: values[: self.rows].copy() for name, values in self.channels.items()}
+
+
+class _ClosedLoop:
+    def __init__(self, robot, scenario, reference, controller, settings, progress):
+        self.robot = robot
+        self.scenario = scenario
+        self.reference = reference
+        self.controller = controller
+        self.settings = settings
+        self.progress = progress
+        self.period = settings.control_period
+        if abs(reference.period - self.period) > 1e-9:
+            raise ValueError(
+                f"reference period {reference.period} s differs from the control period {self.period} s; resample it"
+            )
+        self.duration = reference.duration if settings.duration is None else float(settings.duration)
+        self.count = int(round(self.duration / self.period)) + 1
+        self.omega = float(reference.metadata.get("omega", np.sqrt(GRAVITY_NORM / reference.metadata["com_height"])))
+        self.zmp_plane_height = float(reference.metadata.get("zmp_plane_height", 0.0))
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.recorder = _Recorder(self.count)
+        self.fall = FallDetector(robot, tuple(scenario.surfaces), settings.fall)
+        self.status, self.event_time, self.message = "completed", None, ""
+        self.controller_time = 0.0
+        self.python_time = 0.0
+        self.contact_reference = {foot: reference.contact(foot) for foot in FOOT_NAMES}
+
+    def end(self, status: str, time: float, message: str) -> bool:
+        self.status, self.event_time, self.message = status, float(time), message
+        return False
+
+    def sample(self, plant: TalosPlant, time: float) -> bool:
+        """One control instant: sense, log, check, control. Returns False to stop."""
+        start = clock.perf_counter()
+        row = int(round(time / self.period))
+        state = plant.measure(time)
+        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
+            return self.end("integrator_failed", time, f"t = {time:.3f} s: non-finite state")
+        self.log_plant(row, state)
+        self.recorder.rows = row + 1
+        fall = self.fall.check(self.data)
+        if fall is not None:
+            self.log_missing_actuation(row)
+            return self.end("fell", time, f"t = {time:.3f} s: {fall}")
+        if row >= self.count - 1:
+            self.log_missing_actuation(row)
+            self.python_time += clock.perf_counter() - start
+            return False
+        index = min(row, self.reference.sample_count - 1)
+        controller_start = clock.perf_counter()
+        try:
+            command = self.controller.step(time, state, index)
+        except ControlError as error:
+            self.log_missing_actuation(row)
+            return self.end("controller_error", time, f"t = {time:.3f} s: {error.problem}")
+        self.controller_time += clock.perf_counter() - controller_start
+        problem = _command_problem(command)
+        if problem is not None:
+            self.log_missing_actuation(row)
+            return self.end("controller_error", time, f"t = {time:.3f} s: {problem}")
+        try:
+            actuation = plant.apply(command, state)
+        except PlantError as error:
+            self.log_missing_actuation(row)
+            return self.end("controller_error", time, str(error))
+        put = self.recorder.put
+        put(row, "commanded_torques", actuation.commanded)
+        put(row, "applied_torques", actuation.applied)
+        put(row, "saturated", actuation.saturated, dtype=bool)
+        timing = self.controller.last_timing
+        put(row, "setup_time", timing.setup)
+        put(row, "solve_time", timing.solve)
+        desired = getattr(self.controller.info, "desired_zmp", None)
+        put(row, "desired_zmp", np.full(3, np.nan) if desired is None else np.asarray(desired, dtype=float))
+        if self.progress and row % int(round(1.0 / self.period)) == 0 and row > 0:
+            print(f"  t = {time:6.2f} s / {self.duration:.2f} s", file=sys.stderr, flush=True)
+        self.python_time += clock.perf_counter() - start
+        return True
+
+    def log_missing_actuation(self, row: int) -> None:
+        put = self.recorder.put
+        n = self.robot.n_actuated
+        put(row, "commanded_torques", np.full(n, np.nan))
+        put(row, "applied_torques", np.full(n, np.nan))
+        put(row, "saturated", np.zeros(n, dtype=bool), dtype=bool)
+        put(row, "setup_time", np.nan)
+        put(row, "solve_time", np.nan)
+        put(row, "desired_zmp", np.full(3, np.nan))
+
+    def log_plant(self, row: int, state) -> None:
+        put = self.recorder.put
+        model, data = self.model, self.data
+        reference, index = self.reference, min(row, self.reference.sample_count - 1)
+        put(row, "time", row * self.period)
+        put(row, "q", state.q)
+        put(row, "v", state.v)
+        put(row, "zmp", state.zmp)
+        pin.forwardKinematics(model, data, state.q, state.v)
+        pin.updateFramePlacements(model, data)
+        com = pin.centerOfMass(model, data, state.q, state.v)
+        momentum = pin.computeCentroidalMomentum(model, data, state.q, state.v)
+        put(row, "com", com)
+        put(row, "com_velocity", data.vcom[0])
+        put(row, "dcm", com + data.vcom[0] / self.omega)
+        put(row, "angular_momentum", momentum.angular)
+        for foot in FOOT_NAMES:
+            placement = data.oMf[self.robot.feet[foot].sole_frame_id]
+            put(row, f"{foot}_wrench", state.wrenches[foot])
+            put(row, f"{foot}_cop", state.centres_of_pressure[foot])
+            put(row, f"{foot}_contact", state.contacts[foot], dtype=bool)
+            put(row, f"{foot}_position", placement.translation)
+            put(row, f"{foot}_orientation", pin.Quaternion(placement.rotation).coeffs())
+            put(row, f"{foot}_position_reference", reference.channels[f"{foot}_position"][index])
+            put(row, f"{foot}_contact_reference", bool(self.contact_reference[foot][index]), dtype=bool)
+        put(row, "com_reference", reference.com_position[index])
+        put(row, "zmp_reference", reference.zmp[index])
+        put(row, "dcm_reference", reference.dcm[index])
+        put(row, "angular_momentum_reference", reference.angular_momentum[index])
+
+    def static_sinking(self) -> float:
+        """Penetration (m) of the sole spheres carrying the robot's weight evenly at t = 0.
+
+        The planner puts the soles exactly on the terrain; starting there, the robot would
+        drop by this much and ring its sway modes for seconds, so it starts pre-loaded.
+        """
+        contact = self.settings.plant.contact
+        if not contact.preload:
+            return 0.0
+        feet = sum(bool(self.contact_reference[foot][0]) for foot in FOOT_NAMES)
+        spheres = feet * len(sole_sphere_points(self.robot, contact))
+        if spheres == 0:
+            return 0.0
+        stiffness = 1.0 / (1.0 / contact.sphere_stiffness + 1.0 / contact.terrain_stiffness)
+        return float(self.robot.mass * GRAVITY_NORM / (spheres * stiffness))
+
+    def run(self) -> RunLog:
+        robot, reference = self.robot, self.reference
+        initial_q = reference.configuration(0)
+        initial_q[2] -= self.static_sinking()
+        plant = TalosPlant(
+            robot,
+            tuple(self.scenario.surfaces),
+            initial_q,
+            np.zeros(robot.nv),
+            self.controller.mode,
+            self.settings.plant,
+            zmp_plane_height=self.zmp_plane_height,
+        )
+        wall_start = clock.perf_counter()
+        self.controller.reset(plant.measure(0.0), reference)
+        keep_going = self.sample(plant, 0.0)
+        if keep_going:
+            try:
+                success, message = plant.run(self.duration, lambda t: self.sample(plant, t))
+            except ControlError as error:
+                success, message = True, ""
+                self.end("controller_error", error.time, f"t = {error.time:.3f} s: {error.problem}")
+            if not success and self.status == "completed":
+                last = (self.recorder.rows - 1) * self.period
+                self.end("integrator_failed", last, f"t = {last:.3f} s: integrator failed: {message}")
+        wall_time = clock.perf_counter() - wall_start
+        simulated = max(self.recorder.rows - 1, 0) * self.period
+        metadata = {
+            "scenario": self.scenario.name,
+            "controller": getattr(self.controller, "name", type(self.controller).__name__),
+            "mode": self.controller.mode,
+            "status": self.status,
+            "event_time": self.event_time,
+            "message": self.message,
+            "control_period": self.period,
+            "zmp_plane_height": self.zmp_plane_height,
+            "omega": self.omega,
+            "mass": robot.mass,
+            "wall_time": wall_time,
+            "simulated_time": simulated,
+            "real_time_factor": simulated / wall_time if wall_time > 0 else None,
+            "controller_wall_time": self.controller_time,
+            "python_wall_time": self.python_time,
+            "exudyn_wall_time": max(wall_time - self.python_time, 0.0),
+            "plant_settings": _jsonable(asdict(self.settings.plant)),
+            "fall_thresholds": asdict(self.settings.fall),
+        }
+        log = RunLog(channels=self.recorder.result(), metadata=metadata)
+        log.validate()
+        return log
+
+
+def _command_problem(command: Command) -> str | None:
+    if not isinstance(command, Command):
+        return f"controller returned {type(command).__name__}, not a Command"
+    for name in ("joint_positions", "joint_velocities", "joint_torques"):
+        values = getattr(command, name)
+        if values is not None and not np.all(np.isfinite(np.asarray(values, dtype=float))):
+            return f"non-finite {name} in the {command.mode} command"
+    return None
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {key: _jsonable(item) for key, item in value.items()}
+    if isinstance(value, (tuple, list)):
+        return [_jsonable(item) for item in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def run_closed_loop(
+    scenario: Scenario,
+    reference: Reference,
+    controller,
+    settings: ClosedLoopSettings = ClosedLoopSettings(),
+    robot: RobotDescription | None = None,
+    progress: bool = False,
+) -> RunLog:
+    """Simulate ``controller`` tracking ``reference`` on ``scenario``'s terrain; never raises on a fall."""
+    runner = _ClosedLoop(robot or load_talos(), scenario, reference, controller, settings, progress)
+    return runner.run()

@@ -1,0 +1,93 @@
+"""Fall detection: the waist too low, or a body other than a sole at the terrain.
+
+The terrain height below a point (x, y) is the highest surface plane
+``z = (offset - n_x x - n_y y) / n_z`` among the surfaces whose top polygon,
+projected on the horizontal plane, contains (x, y); outside every surface it is
+the lowest surface's height there. The robot has fallen when
+
+- the waist origin is less than ``base_height_min`` (m) above the terrain
+  below it, or
+- the origin of a monitored body (knees, hips, elbows, hands, torso, head) is
+  less than ``body_clearance`` (m) above the terrain below it (the origins lie
+  inside the links, so a positive clearance stands for the link's thickness).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from planning.terrain import Surface
+from robot.talos import RobotDescription
+
+MONITORED_BODIES = (
+    "leg_left_1_link",
+    "leg_right_1_link",
+    "leg_left_4_link",
+    "leg_right_4_link",
+    "arm_left_4_link",
+    "arm_right_4_link",
+    "arm_left_7_link",
+    "arm_right_7_link",
+    "torso_2_link",
+    "head_2_link",
+)
+
+
+@dataclass(frozen=True)
+class FallThresholds:
+    """When a run counts as a fall (m)."""
+
+    base_height_min: float = 0.55
+    body_clearance: float = 0.05
+
+
+class TerrainHeight:
+    """Vectorised terrain height below points (k, 2)."""
+
+    def __init__(self, surfaces: tuple[Surface, ...]):
+        if not surfaces:
+            raise ValueError("terrain height needs at least one surface")
+        self.normals = np.array([s.normal for s in surfaces])
+        self.offsets = np.array([s.offset for s in surfaces])
+        # Inward edge normals of each polygon's horizontal projection (counterclockwise from above).
+        self.edges = []
+        for surface in surfaces:
+            vertices = surface.vertices[:, :2]
+            directions = np.roll(vertices, -1, axis=0) - vertices
+            inward = np.column_stack([-directions[:, 1], directions[:, 0]])
+            inward /= np.linalg.norm(inward, axis=1, keepdims=True)
+            self.edges.append((inward, np.einsum("ij,ij->i", inward, vertices)))
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        points = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
+        planes = (self.offsets[None, :] - points @ self.normals[:, :2].T) / self.normals[None, :, 2]
+        inside = np.column_stack([np.all(points @ inward.T - bounds >= -1e-9, axis=1) for inward, bounds in self.edges])
+        covered = np.where(inside, planes, -np.inf).max(axis=1)
+        return np.where(np.isfinite(covered), covered, planes.min(axis=1))
+
+
+class FallDetector:
+    """Checks a configuration against the thresholds; returns a message or None."""
+
+    def __init__(self, robot: RobotDescription, surfaces: tuple[Surface, ...], thresholds: FallThresholds):
+        self.robot = robot
+        self.thresholds = thresholds
+        self.terrain = TerrainHeight(surfaces)
+        self.frame_ids = [robot.model.getFrameId(name) for name in MONITORED_BODIES]
+
+    def check(self, data: pin.Data) -> str | None:
+        """Uses ``data.oMf`` (frame placements already updated for the configuration)."""
+        base = data.oMf[self.robot.waist_frame_id].translation
+        points = np.array([base] + [data.oMf[i].translation for i in self.frame_ids])
+        if not np.all(np.isfinite(points)):
+            return "non-finite body positions"
+        clearance = points[:, 2] - self.terrain(points)
+        if clearance[0] < self.thresholds.base_height_min:
+            return f"waist {clearance[0]:.3f} m above the terrain (< {self.thresholds.base_height_min} m)"
+        low = np.flatnonzero(clearance[1:] < self.thresholds.body_clearance)
+        if low.size:
+            return f"{MONITORED_BODIES[low[0]]} touches the terrain ({clearance[1 + low[0]]:.3f} m above it)"
+        return None

@@ -1,0 +1,159 @@
+"""TALOS as one Exudyn ``ObjectKinematicTree``, built from the pinocchio model.
+
+Links 0..5 are the virtual floating base: prismatic X, Y, Z then revolute Z,
+Y, X (``R = Rz(yaw) Ry(pitch) Rx(roll)``, see ``sim.coordinate_map``), all at
+the world origin with identity placements. Links 0..4 are massless; link 5 is
+the waist (pinocchio's ``root_joint`` body) and carries its inertia. Links
+6..37 are pinocchio's joints 2..33 in pinocchio order (so Exudyn coordinate
+6 + k is pinocchio's v[6 + k]).
+
+For each actuated link the Exudyn joint frame is
+``H_parent * [R_i, p_i] * Rot_axis(x_i)`` with ``[R_i, p_i]`` pinocchio's
+``jointPlacements[i]`` (offset in the parent frame, then the constant
+rotation), which is exactly pinocchio's ``oMi = oMparent * jointPlacement *
+jointMotion(q_i)``. Masses, COMs (joint frame) and rotational inertias about
+the COM (joint frame) are pinocchio's ``model.inertias``. The tree has no rotor
+inertia, hence the robot description sets pinocchio's armature to zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import exudyn as exu
+import exudyn.itemInterface as items
+import numpy as np
+import pinocchio as pin
+
+from robot.talos import RobotDescription
+
+BASE_LINK = 5  # the Exudyn link carrying the waist body
+VIRTUAL_BASE_JOINTS = (
+    exu.JointType.PrismaticX,
+    exu.JointType.PrismaticY,
+    exu.JointType.PrismaticZ,
+    exu.JointType.RevoluteZ,
+    exu.JointType.RevoluteY,
+    exu.JointType.RevoluteX,
+)
+PINOCCHIO_AXES = {
+    "JointModelRX": exu.JointType.RevoluteX,
+    "JointModelRY": exu.JointType.RevoluteY,
+    "JointModelRZ": exu.JointType.RevoluteZ,
+}
+GRAVITY = np.array([0.0, 0.0, -9.81])  # m/s^2, pinocchio's default
+
+
+class MultibodyModelError(RuntimeError):
+    """The pinocchio model cannot be represented as the Exudyn tree (unexpected joint type)."""
+
+
+@dataclass(frozen=True)
+class TreeParameters:
+    """The kinematic tree's arrays, one entry per link (38)."""
+
+    joint_types: list
+    parents: np.ndarray
+    rotations: list[np.ndarray]  # (3, 3) constant joint rotations
+    offsets: list[np.ndarray]  # (3,) joint offsets in the parent frame
+    masses: np.ndarray
+    coms: list[np.ndarray]
+    inertias: list[np.ndarray]  # about the COM, link frame
+
+    @property
+    def size(self) -> int:
+        return len(self.joint_types)
+
+    def link_of_joint(self, pinocchio_joint_id: int) -> int:
+        """Exudyn link index of a pinocchio joint (1 = root -> the waist link)."""
+        return BASE_LINK if pinocchio_joint_id == 1 else 6 + pinocchio_joint_id - 2
+
+
+def tree_parameters(model: pin.Model) -> TreeParameters:
+    """Translate pinocchio's free-flyer model into the Exudyn tree arrays."""
+    if model.joints[1].shortname() != "JointModelFreeFlyer":
+        raise MultibodyModelError("the first pinocchio joint must be the free flyer")
+    joint_types = list(VIRTUAL_BASE_JOINTS)
+    parents = [-1, 0, 1, 2, 3, 4]
+    rotations = [np.eye(3) for _ in range(6)]
+    offsets = [np.zeros(3) for _ in range(6)]
+    masses = [0.0] * 5
+    coms = [np.zeros(3) for _ in range(5)]
+    inertias = [np.zeros((3, 3)) for _ in range(5)]
+    base = model.inertias[1]
+    masses.append(base.mass)
+    coms.append(np.array(base.lever))
+    inertias.append(np.array(base.inertia))
+    for joint_id in range(2, model.njoints):
+        kind = model.joints[joint_id].shortname()
+        if kind not in PINOCCHIO_AXES:
+            raise MultibodyModelError(f"joint {model.names[joint_id]!r} has unsupported type {kind}")
+        joint_types.append(PINOCCHIO_AXES[kind])
+        parent = model.parents[joint_id]
+        parents.append(BASE_LINK if parent == 1 else 6 + parent - 2)
+        placement = model.jointPlacements[joint_id]
+        rotations.append(np.array(placement.rotation))
+        offsets.append(np.array(placement.translation))
+        inertia = model.inertias[joint_id]
+        masses.append(inertia.mass)
+        coms.append(np.array(inertia.lever))
+        inertias.append(np.array(inertia.inertia))
+    return TreeParameters(
+        joint_types=joint_types,
+        parents=np.array(parents),
+        rotations=rotations,
+        offsets=offsets,
+        masses=np.array(masses),
+        coms=coms,
+        inertias=inertias,
+    )
+
+
+@dataclass(frozen=True)
+class TalosTree:
+    """Indices of the TALOS tree inside an Exudyn system."""
+
+    object_index: object
+    node_index: object
+    parameters: TreeParameters
+
+
+def add_talos_tree(
+    mbs: exu.MainSystem,
+    robot: RobotDescription,
+    coordinates: np.ndarray,
+    rates: np.ndarray,
+    gravity: np.ndarray = GRAVITY,
+) -> TalosTree:
+    """Add the tree with initial Exudyn coordinates and rates (38,) to ``mbs``."""
+    parameters = tree_parameters(robot.model)
+    size = parameters.size
+    node = mbs.AddNode(
+        items.NodeGenericODE2(
+            referenceCoordinates=[0.0] * size,
+            initialCoordinates=list(coordinates),
+            initialCoordinates_t=list(rates),
+            numberOfODE2Coordinates=size,
+        )
+    )
+    tree = mbs.AddObject(
+        items.ObjectKinematicTree(
+            nodeNumber=node,
+            jointTypes=parameters.joint_types,
+            linkParents=list(parameters.parents),
+            jointTransformations=exu.Matrix3DList(parameters.rotations),
+            jointOffsets=exu.Vector3DList(parameters.offsets),
+            linkInertiasCOM=exu.Matrix3DList(parameters.inertias),
+            linkCOMs=exu.Vector3DList(parameters.coms),
+            linkMasses=list(parameters.masses),
+            baseOffset=[0.0, 0.0, 0.0],
+            gravity=list(gravity),
+            jointForceVector=[0.0] * size,
+            jointPositionOffsetVector=[0.0] * size,
+            jointVelocityOffsetVector=[0.0] * size,
+            jointPControlVector=[0.0] * size,
+            jointDControlVector=[0.0] * size,
+            visualization=items.VObjectKinematicTree(show=False),
+        )
+    )
+    return TalosTree(object_index=tree, node_index=node, parameters=parameters)

@@ -1,0 +1,296 @@
+"""The simulated TALOS: Exudyn tree + foot contact + actuation + sensing, stepped per control period.
+
+The plant integrates the tree's equations of motion (Exudyn coordinates x,
+see ``sim.coordinate_map``)
+
+    M(x) x_ddot = f(x, x_dot) + tau_joints + J_c(x)^T lambda_contact
+
+with implicit generalised-alpha (spectral radius ``spectral_radius``) at the
+``integrator_step``; the Python side is called once per ``control_period``
+(from Exudyn's post-step hook, at the end of the step that reaches the
+control instant) to sense and to apply the next command.
+
+Sensing at a control instant ``t``:
+- q, v: pinocchio convention from (x, x_dot);
+- foot wrenches: the generalised contact force vector ``f_c`` (38,) that
+  Exudyn accumulates is ``J_l^T w_l + J_r^T w_r`` with ``J_foot`` the
+  sole-frame Jacobian (LOCAL_WORLD_ALIGNED, 6 x 38 in Exudyn coordinates) and
+  ``w = [force, moment]`` at the sole origin (world frame). The 38 x 12 system
+  has full column rank (each leg's six joints see only their own foot), so the
+  least-squares solution recovers both wrenches exactly;
+- centres of pressure and ZMP from ``planning.zmp``; contact flags from the
+  sole-normal force.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import exudyn as exu
+import numpy as np
+import pinocchio as pin
+
+from control.command import Command
+from planning.terrain import Surface
+from planning.zmp import centre_of_pressure, zmp_from_wrenches
+from robot.talos import FOOT_NAMES, RobotDescription
+from sim.actuation import ServoGains, saturate
+from sim.coordinate_map import euler_rate_matrix, exudyn_to_pinocchio, pinocchio_to_exudyn
+from sim.measurement import MeasuredState
+from sim.multibody_model import GRAVITY, add_talos_tree
+from sim.terrain_contact import ContactParameters, add_terrain_contact
+
+TIME_TOLERANCE = 1e-9  # s, matching integrator times to control instants
+
+
+class PlantError(RuntimeError):
+    """The plant was given an unusable command or initial state; names the time."""
+
+
+@dataclass(frozen=True)
+class PlantSettings:
+    """Integrator, contact and servo settings of one simulated run."""
+
+    control_period: float = 1.0e-3  # s
+    integrator_step: float = 1.0e-3  # s; a divisor of the control period
+    spectral_radius: float = 0.8  # generalised-alpha numerical damping at infinite frequency
+    newton_relative_tolerance: float = 1.0e-4
+    modified_newton: bool = True  # keep the Newton Jacobian across steps while it converges
+    contact: ContactParameters = field(default_factory=ContactParameters)
+    servo: ServoGains = field(default_factory=ServoGains)
+    gravity: tuple[float, float, float] = tuple(GRAVITY)
+
+    def __post_init__(self) -> None:
+        ratio = self.control_period / self.integrator_step
+        if self.integrator_step <= 0.0 or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(
+                f"integrator step {self.integrator_step} s must divide the control period {self.control_period} s"
+            )
+
+    @property
+    def substeps(self) -> int:
+        return int(round(self.control_period / self.integrator_step))
+
+
+@dataclass
+class Actuation:
+    """What the actuators do over one control period (N m, v[6:] order)."""
+
+    commanded: np.ndarray
+    applied: np.ndarray
+    saturated: np.ndarray
+
+
+class TalosPlant:
+    """TALOS in Exudyn on the given terrain, in one actuation mode."""
+
+    def __init__(
+        self,
+        robot: RobotDescription,
+        surfaces: tuple[Surface, ...],
+        q: np.ndarray,
+        v: np.ndarray,
+        mode: str,
+        settings: PlantSettings = PlantSettings(),
+        zmp_plane_height: float = 0.0,
+    ):
+        if mode not in ("position", "torque"):
+            raise PlantError(f"unknown actuation mode {mode!r}")
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if q.shape != (robot.nq,) or v.shape != (robot.nv,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise PlantError(f"initial state must be finite q ({robot.nq},) and v ({robot.nv},)")
+        self.robot = robot
+        self.mode = mode
+        self.settings = settings
+        self.zmp_plane_height = float(zmp_plane_height)
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.effort_limits = robot.limits.effort.copy()
+        self.kp, self.kd = settings.servo.vectors(robot)
+        self.system_container = exu.SystemContainer()
+        self.mbs = self.system_container.AddSystem()
+        x, x_dot = pinocchio_to_exudyn(q, v)
+        self.tree = add_talos_tree(self.mbs, robot, x, x_dot, gravity=np.asarray(settings.gravity))
+        self.contact = add_terrain_contact(self.mbs, robot, self.tree, surfaces, settings.contact)
+        self.mbs.Assemble()
+        self._size = self.tree.parameters.size
+        self._gains_pattern: np.ndarray | None = None
+        self._joint_force = np.zeros(self._size)
+        self._position_offset = np.zeros(self._size)
+        self._velocity_offset = np.zeros(self._size)
+        self._last_applied = np.zeros(robot.n_actuated)
+        self._initial = (x, x_dot)
+        self.simulation_settings = self._simulation_settings()
+        self.solver = exu.MainSolverImplicitSecondOrder()
+        self.current_time = 0.0
+        self._set_gains(np.zeros(robot.n_actuated, dtype=bool))
+
+    # ----------------------------------------------------------------- settings
+    def _simulation_settings(self) -> exu.SimulationSettings:
+        settings = exu.SimulationSettings()
+        integration = settings.timeIntegration
+        integration.verboseMode = 0
+        integration.generalizedAlpha.spectralRadius = self.settings.spectral_radius
+        integration.newton.relativeTolerance = self.settings.newton_relative_tolerance
+        integration.newton.useModifiedNewton = self.settings.modified_newton
+        settings.solutionSettings.writeSolutionToFile = False
+        settings.solutionSettings.writeInitialValues = False
+        settings.solutionSettings.sensorsWritePeriod = 1e9
+        settings.displayStatistics = False
+        settings.displayComputationTime = False
+        settings.linearSolverSettings.ignoreSingularJacobian = False
+        return settings
+
+    # ----------------------------------------------------------------- sensing
+    def coordinates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Current Exudyn coordinates and rates (x, x_dot)."""
+        if self.current_time == 0.0 and not self.solver.output.initializationSuccessful:
+            return self._initial
+        system = self.mbs.systemData
+        return np.array(system.GetODE2Coordinates()), np.array(system.GetODE2Coordinates_t())
+
+    def contact_generalized_force(self) -> np.ndarray:
+        """Contact forces' contribution to the right-hand side (38,), Exudyn coordinates."""
+        if self.current_time == 0.0 and not self.solver.output.initializationSuccessful:
+            return np.zeros(self._size)
+        return np.array(self.contact.general_contact.GetSystemODE2RhsContactForces(copy=True))
+
+    def measure(self, time: float) -> MeasuredState:
+        """Sensors at the current instant (pinocchio convention)."""
+        x, x_dot = self.coordinates()
+        q, v = exudyn_to_pinocchio(x, x_dot)
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        rotation_transpose = data.oMi[1].rotation.T
+        euler_rates = euler_rate_matrix(x[3:6])
+        columns = []
+        for foot in FOOT_NAMES:
+            frame = self.robot.feet[foot].sole_frame_id
+            jacobian = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            # Chain rule to Exudyn coordinates: v = J_map x_dot (sim.coordinate_map).
+            jacobian[:, :3] = jacobian[:, :3] @ rotation_transpose
+            jacobian[:, 3:6] = jacobian[:, 3:6] @ euler_rates
+            columns.append(jacobian.T)
+        generalized = self.contact_generalized_force()
+        stacked = np.hstack(columns)
+        solution, *_ = np.linalg.lstsq(stacked, generalized, rcond=None)
+        wrenches, cops, contacts = {}, {}, {}
+        positions, forces, moments = [], [], []
+        for index, foot in enumerate(FOOT_NAMES):
+            wrench = solution[6 * index : 6 * index + 6]
+            placement = data.oMf[self.robot.feet[foot].sole_frame_id]
+            local_normal = placement.rotation[:, 2] @ wrench[:3]
+            wrenches[foot] = wrench
+            contacts[foot] = bool(local_normal > self.settings.contact.contact_force_threshold)
+            cops[foot] = centre_of_pressure(placement.rotation, placement.translation, wrench[:3], wrench[3:])
+            positions.append(placement.translation.copy())
+            forces.append(wrench[:3])
+            moments.append(wrench[3:])
+        zmp = zmp_from_wrenches(np.array(positions), np.array(forces), np.array(moments), self.zmp_plane_height)
+        return MeasuredState(
+            time=time,
+            q=q,
+            v=v,
+            wrenches=wrenches,
+            centres_of_pressure=cops,
+            zmp=zmp,
+            contacts=contacts,
+            applied_torques=self._last_applied.copy(),
+        )
+
+    # ----------------------------------------------------------------- actuation
+    def _set_gains(self, saturated: np.ndarray) -> None:
+        """Built-in PD on the unsaturated joints in position mode, none in torque mode."""
+        pattern = saturated if self.mode == "position" else np.ones_like(saturated)
+        if self._gains_pattern is not None and np.array_equal(pattern, self._gains_pattern):
+            return
+        self._gains_pattern = pattern.copy()
+        kp = np.zeros(self._size)
+        kd = np.zeros(self._size)
+        kp[6:] = np.where(pattern, 0.0, self.kp)
+        kd[6:] = np.where(pattern, 0.0, self.kd)
+        self.mbs.SetObjectParameter(self.tree.object_index, "jointPControlVector", kp)
+        self.mbs.SetObjectParameter(self.tree.object_index, "jointDControlVector", kd)
+
+    def apply(self, command: Command, state: MeasuredState) -> Actuation:
+        """Set the actuators for the coming control period."""
+        if command.mode != self.mode:
+            raise PlantError(f"t = {state.time:.3f} s: {command.mode} command sent to a {self.mode}-mode plant")
+        n = self.robot.n_actuated
+        if self.mode == "position":
+            positions = _vector(command.joint_positions, n, "joint_positions", state.time)
+            velocities = _vector(command.joint_velocities, n, "joint_velocities", state.time, default=0.0)
+            feedforward = _vector(command.joint_torques, n, "joint_torques", state.time, default=0.0)
+            commanded = (
+                self.kp * (positions - state.q[7:]) + self.kd * (velocities - state.v[6:]) + feedforward
+            )
+            applied, saturated = saturate(commanded, self.effort_limits)
+            self._set_gains(saturated)
+            self._position_offset[6:] = positions
+            self._velocity_offset[6:] = velocities
+            self._joint_force[6:] = np.where(saturated, applied, feedforward)
+            self.mbs.SetObjectParameter(self.tree.object_index, "jointPositionOffsetVector", self._position_offset)
+            self.mbs.SetObjectParameter(self.tree.object_index, "jointVelocityOffsetVector", self._velocity_offset)
+        else:
+            commanded = _vector(command.joint_torques, n, "joint_torques", state.time)
+            applied, saturated = saturate(commanded, self.effort_limits)
+            self._joint_force[6:] = applied
+        self.mbs.SetObjectParameter(self.tree.object_index, "jointForceVector", self._joint_force)
+        self._last_applied = applied
+        return Actuation(commanded=commanded, applied=applied, saturated=saturated)
+
+    # ----------------------------------------------------------------- stepping
+    def run(self, duration: float, on_control_instant: Callable[[float], bool]) -> tuple[bool, str]:
+        """Integrate to ``duration``, calling ``on_control_instant(t)`` at every control instant after 0.
+
+        The callback returns False to stop. Returns (integrator succeeded, message).
+        """
+        period = self.settings.control_period
+        integration = self.simulation_settings.timeIntegration
+        integration.startTime = 0.0
+        integration.endTime = duration
+        integration.numberOfSteps = int(round(duration / self.settings.integrator_step))
+        state = {"next": 1, "stopped": False, "error": None}
+
+        def post_step(mbs, time):
+            index = state["next"]
+            if time < index * period - TIME_TOLERANCE:
+                return True
+            state["next"] = index + 1
+            self.current_time = index * period
+            try:
+                keep_going = bool(on_control_instant(index * period))
+            except BaseException as error:  # noqa: BLE001 - reported by the runner, never lost
+                state["error"] = error
+                keep_going = False
+            if not keep_going:
+                state["stopped"] = True
+            return keep_going
+
+        self.mbs.SetPostStepUserFunction(post_step)
+        try:
+            success = bool(self.solver.SolveSystem(self.mbs, self.simulation_settings))
+            message = "" if success else self.solver.GetErrorString()
+        except (RuntimeError, exu.SolverError if hasattr(exu, "SolverError") else RuntimeError) as error:
+            success, message = False, str(error)
+        finally:
+            self.mbs.SetPostStepUserFunction(0)
+        if state["error"] is not None:
+            raise state["error"]
+        if state["stopped"]:
+            return True, "stopped"
+        return success, message or "completed"
+
+
+def _vector(values, size: int, name: str, time: float, default: float | None = None) -> np.ndarray:
+    if values is None:
+        if default is None:
+            raise PlantError(f"t = {time:.3f} s: command lacks {name}")
+        return np.full(size, default)
+    array = np.asarray(values, dtype=float)
+    if array.shape != (size,):
+        raise PlantError(f"t = {time:.3f} s: command {name} has shape {array.shape}, expected ({size},)")
+    return array
