@@ -1,0 +1,65 @@
+"""A cheap stand-in for ``simulate`` and ``plan``, so that the campaign's Dask mechanics are tested fast.
+
+Workers import this module by name (the tests put ``tests/`` on the workers'
+PYTHONPATH). Each call leaves marker files in ``<store>/markers``:
+``started.NAME.PID.UUID`` when a simulation begins and ``computed.NAME.UUID``
+when it has finished (just before its log is written), so tests count how many
+times each run was computed and which worker process is computing what.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+from sim.run_log import RunLog
+
+
+def stand_in_seconds(directory: Path, name: str) -> float:
+    """Seconds a stand-in run lasts: ``stand_in.json`` holds a number or a {run name: seconds} map."""
+    try:
+        seconds = json.loads((directory / "stand_in.json").read_text())["seconds"]
+    except (OSError, KeyError, ValueError):
+        return 0.3
+    return float(seconds[name] if isinstance(seconds, dict) else seconds)
+
+
+def simulate(scenario, controller, log_path=None, duration=None, progress=True, **overrides):
+    store = Path(log_path).parent
+    markers = store / "markers"
+    markers.mkdir(parents=True, exist_ok=True)
+    name = f"{scenario}__{controller}"
+    (markers / f"started.{name}.{os.getpid()}.{uuid.uuid4().hex}").touch()
+    seconds = stand_in_seconds(store, name)
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        time.sleep(0.02)
+    count = 50
+    log = RunLog(
+        channels={"time": 0.001 * np.arange(count), "zmp": np.zeros((count, 3))},
+        metadata={"scenario": scenario, "controller": controller, "status": "completed", "event_time": None,
+                  "message": "", "duration": duration},
+    )
+    (markers / f"computed.{name}.{uuid.uuid4().hex}").touch()
+    log.save(log_path)
+    return log
+
+
+def plan(directory, scenario):
+    """Write a fake reference file (its bytes are what the cache key hashes)."""
+    path = Path(directory) / f"{scenario}.npz"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_bytes(f"reference of {scenario}".encode())
+
+
+def count_markers(store: Path, kind: str) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    for marker in (Path(store) / "markers").glob(f"{kind}.*"):
+        name = marker.name.split(".")[1]
+        counts[name] = counts.get(name, 0) + 1
+    return counts
