@@ -2,7 +2,7 @@
 
 The problem object is created once per problem size; the first call uses
 ``init`` then ``solve`` cold, later calls ``update`` the matrices and warm-start
-from the previous solution. (proxsuite 0.8 crashes when the warm-start mode is
+from the previous solution; a failed warm solve is retried once cold. (proxsuite 0.8 crashes when the warm-start mode is
 set before the first ``solve``, hence the switch after it.)
 """
 
@@ -34,38 +34,49 @@ class ProxsuiteSolver:
         settings.max_iter = self.max_iterations
         settings.verbose = False
 
+    def _initialise(self, program: QuadraticProgram, lower: np.ndarray, upper: np.ndarray) -> None:
+        self._problem = proxsuite.proxqp.dense.QP(*program.dimensions)
+        self._configure(self._problem)
+        self._problem.settings.initial_guess = proxsuite.proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+        self._problem.init(
+            program.hessian, program.gradient, program.equality_matrix, program.equality_vector,
+            program.inequality_matrix, lower, upper,
+        )
+        self._dimensions = program.dimensions
+        self._solved_once = False
+
+    def _solved(self) -> bool:
+        results = self._problem.results
+        return results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED and bool(
+            np.all(np.isfinite(results.x))
+        )
+
     def solve(self, program: QuadraticProgram) -> QPSolution:
         lower = np.clip(program.inequality_lower, -INFINITY, INFINITY)
         upper = np.clip(program.inequality_upper, -INFINITY, INFINITY)
-        dimensions = program.dimensions
-        dense = proxsuite.proxqp.dense
         start = time.perf_counter()
-        if dimensions != self._dimensions:
-            self._problem = dense.QP(*dimensions)
-            self._configure(self._problem)
-            self._problem.settings.initial_guess = proxsuite.proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
-            self._problem.init(
-                program.hessian, program.gradient, program.equality_matrix, program.equality_vector,
-                program.inequality_matrix, lower, upper,
-            )
-            self._dimensions = dimensions
-            self._solved_once = False
+        if program.dimensions != self._dimensions:
+            self._initialise(program, lower, upper)
         else:
             self._problem.update(
                 program.hessian, program.gradient, program.equality_matrix, program.equality_vector,
                 program.inequality_matrix, lower, upper,
             )
         self._problem.solve()
+        if not self._solved() and self._solved_once:
+            # A warm start from a very different active set (a contact switch) can make ProxQP
+            # report a spurious infeasibility: retry once from a cold start before giving up.
+            self._initialise(program, lower, upper)
+            self._problem.solve()
+        if not self._solved():
+            results = self._problem.results
+            self._dimensions = None
+            raise QPError(f"proxsuite: {results.info.status} after {results.info.iter} iterations")
         if not self._solved_once:
             self._problem.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             self._solved_once = True
         elapsed = time.perf_counter() - start
         results = self._problem.results
-        status = results.info.status
-        if status != proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(results.x)):
-            # Drop the warm start: the next call begins cold.
-            self._dimensions = None
-            raise QPError(f"proxsuite: {status} after {results.info.iter} iterations")
         return QPSolution(
             x=results.x.copy(),
             equality_multipliers=results.y.copy(),
