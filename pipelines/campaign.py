@@ -193,9 +193,9 @@ def controller_settings(controller: str, scenario: str) -> dict[str, Any]:
 
 
 def simulator_settings() -> dict[str, Any]:
-    """Servo gains and contact parameters of the plant, and the numerical libraries' versions."""
+    """The plant's settings (integrator, contact, servo gains), fall thresholds and library versions."""
     settings: dict[str, Any] = {"environment": environment_versions()}
-    for module_name, class_name in (("sim.actuation", "ServoGains"), ("sim.terrain_contact", "ContactParameters")):
+    for module_name, class_name in (("sim.plant", "PlantSettings"), ("sim.fall_detection", "FallThresholds")):
         try:
             module = __import__(module_name, fromlist=[class_name])
             settings[class_name] = _plain(getattr(module, class_name)())

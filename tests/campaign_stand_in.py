@@ -50,6 +50,32 @@ def simulate(scenario, controller, log_path=None, duration=None, progress=True, 
     return log
 
 
+def simulate_walk(scenario, controller, log_path=None, duration=None, progress=True, **overrides):
+    """A stand-in that writes a run log with every agreed channel (a short synthetic walk)."""
+    from evaluation_fixtures import synthetic_run_log, walking_contacts
+
+    phases = [("ds", 200), ("right", 300), ("ds", 100), ("left", 300), ("ds", 101)]
+    count = sum(samples for _, samples in phases)
+    log = synthetic_run_log((count - 1) * 0.001, scenario=scenario, controller=controller)
+    left, right = walking_contacts(count, phases)
+    log.channels["left_contact_reference"], log.channels["right_contact_reference"] = left, right
+    log.channels["applied_torques"] = np.full((count, 32), 2.0)
+    log.channels["zmp"] = log["zmp_reference"] + [0.01, 0.0, 0.0]
+    com = log["com"].copy()
+    com[:, 0] = np.linspace(0.0, 0.2, count)
+    log.channels["com"] = com
+    log.metadata["status"] = "fell" if controller in stand_in_fallers(Path(log_path).parent) else "completed"
+    log.save(log_path)
+    return log
+
+
+def stand_in_fallers(directory: Path) -> list[str]:
+    try:
+        return list(json.loads((directory / "stand_in.json").read_text()).get("fallers", []))
+    except (OSError, ValueError):
+        return []
+
+
 def plan(directory, scenario):
     """Write a fake reference file (its bytes are what the cache key hashes)."""
     path = Path(directory) / f"{scenario}.npz"

@@ -26,3 +26,12 @@ def test_negative_time_is_a_domain_error():
     log.channels["solve_time"][5] = -1.0
     with pytest.raises(MetricError, match="stairs/ik"):
         compute_time(log)
+
+
+def test_the_last_sample_without_a_step_is_ignored_but_a_nan_inside_is_an_error():
+    log = synthetic_run_log(0.1)
+    log.channels["solve_time"][-1] = np.nan
+    assert compute_time(log).step_count == len(log.time) - 2
+    log.channels["solve_time"][20] = np.nan
+    with pytest.raises(MetricError, match="non-finite"):
+        compute_time(log)

@@ -73,3 +73,12 @@ def test_missing_mass_and_non_finite_torque_are_domain_errors():
     log.channels["applied_torques"][10, 4] = np.nan
     with pytest.raises(MetricError, match="non-finite"):
         mechanical_work(log, mass=90.0)
+
+
+def test_the_final_sample_may_have_no_torque_but_an_earlier_nan_names_its_time():
+    log = synthetic_run_log(0.5)
+    log.channels["applied_torques"][-1] = np.nan  # no command after the run's end
+    assert mechanical_work(log).mechanical_work == 0.0
+    log.channels["applied_torques"][250, 0] = np.inf
+    with pytest.raises(MetricError, match="t = 0.250 s"):
+        mechanical_work(log)

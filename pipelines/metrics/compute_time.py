@@ -2,7 +2,7 @@
 
 The controller's wall time of one control loop is ``setup_time + solve_time``
 (s, logged per step by the closed-loop runner: building the problem, then the
-QP/solve). Reported as the average and the peak (maximum) over the run, in
+QP/solve; the last sample, after which no step runs, may be NaN). Reported as the average and the peak (maximum) over the run, in
 milliseconds. The first step is left out: it pays one-time costs (allocations,
 solver set-up, warm-start from nothing) that a real-time loop pays before it
 starts. Times are wall-clock on the machine that ran the simulation, so they
@@ -38,6 +38,8 @@ def step_times(log: RunLog) -> np.ndarray:
     if setup.shape != solve.shape or setup.ndim != 1:
         raise MetricError(log, f"setup_time {setup.shape} and solve_time {solve.shape} must both be (T,)")
     total = setup + solve
+    if total.size and not np.isfinite(total[-1]):
+        total = total[:-1]  # no controller step follows the last sample of a run
     if np.any(total < 0.0) or not np.all(np.isfinite(total)):
         raise MetricError(log, "setup_time + solve_time holds negative or non-finite values")
     return total

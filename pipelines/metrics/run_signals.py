@@ -63,10 +63,16 @@ def joint_velocities(log: RunLog) -> np.ndarray:
 
 
 def applied_torques(log: RunLog) -> np.ndarray:
-    """Joint torques actually applied by the plant (T, 32) N m, after saturation."""
+    """Joint torques actually applied by the plant (T, 32) N m, after saturation.
+
+    The last sample may be NaN: no command follows the end of the run. It carries
+    no duration in the quadrature and is returned as zero.
+    """
     torques = channel(log, "applied_torques").astype(float)
     if torques.ndim != 2:
         raise MetricError(log, f"channel 'applied_torques' has shape {torques.shape}, expected (T, joints)")
-    if not np.all(np.isfinite(torques)):
-        raise MetricError(log, "channel 'applied_torques' holds non-finite values")
+    if not np.all(np.isfinite(torques[:-1])):
+        first = int(np.flatnonzero(~np.all(np.isfinite(torques[:-1]), axis=1))[0])
+        raise MetricError(log, f"channel 'applied_torques' holds non-finite values at t = {log.time[first]:.3f} s")
+    torques[-1] = np.where(np.isfinite(torques[-1]), torques[-1], 0.0)
     return torques

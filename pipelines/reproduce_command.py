@@ -1,0 +1,114 @@
+"""``talos-wbc reproduce``: plan, simulate and evaluate the paper's whole campaign.
+
+Stages: the references of every scenario (planned on the cluster when not
+cached, by ``talos-wbc plan``), the 13 runs of ``pipelines.campaign`` on Dask
+(cached by content hash, resumable), then ``talos-wbc evaluate`` on their logs.
+Runs go to ``runs/full`` and the report to ``results/report.md``.
+
+``--quick`` runs the same campaign on the first steps of each scenario only:
+the initial double support, ``QUICK_STEPS`` steps (single + double support
+each) and ``QUICK_MARGIN`` seconds, i.e. about 3.3 s of each reference. It
+writes ``runs/quick`` and ``results/quick/report.md`` and fails (exit 1) unless
+every run completed without a fall and every table was written: the CI check
+that every stage works end to end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from pipelines.campaign import (
+    DEFAULT_WORKER_MEMORY,
+    DEFAULT_WORKERS,
+    CampaignError,
+    CampaignSetup,
+    paper_campaign,
+    run_campaign,
+)
+from pipelines.evaluate_command import EvaluationError, evaluate
+
+QUICK_STEPS = 2
+QUICK_MARGIN = 0.3  # s after the second step's double support
+RUN_ROOT = Path("runs")
+RESULT_ROOT = Path("results")
+
+
+def quick_duration(scenario: str) -> float:
+    """Seconds covering the initial double support and the first ``QUICK_STEPS`` steps."""
+    from planning.scenario import load_scenario
+
+    timing = load_scenario(scenario).timing
+    return timing.initial_double_support + QUICK_STEPS * (timing.single_support + timing.double_support) + QUICK_MARGIN
+
+
+def reproduce(
+    quick: bool = False,
+    scheduler: str | None = None,
+    workers: int = DEFAULT_WORKERS,
+    worker_memory: str = DEFAULT_WORKER_MEMORY,
+    runs: Path | None = None,
+    output: Path | None = None,
+    report=print,
+    setup: CampaignSetup | None = None,
+) -> tuple[int, Path | None]:
+    """The whole campaign; returns (exit code, report path). ``setup`` replaces the real stages (tests)."""
+    start = time.perf_counter()
+    runs = runs or RUN_ROOT / ("quick" if quick else "full")
+    output = output or (RESULT_ROOT / "quick" if quick else RESULT_ROOT)
+    specs = paper_campaign(quick_duration if quick else None)
+    try:
+        setup = setup or CampaignSetup(directory=runs)
+        result = run_campaign(specs, setup, scheduler, workers, worker_memory, report)
+    except CampaignError as error:
+        report(f"talos-wbc reproduce: {error}")
+        return 1, None
+    campaign_time = time.perf_counter() - start
+    ended_early = {name: o for name, o in result.outcomes.items() if o.status != "completed"}
+    kind = "quick" if quick else "full"
+    notes = [
+        f"Campaign: {kind}, {len(specs)} runs ({len(result.computed)} computed, "
+        f"{len(specs) - len(result.computed)} from the cache), {campaign_time:.0f} s of wall time for the runs.",
+    ]
+    if quick:
+        notes.append(
+            f"Quick campaign: each run covers only the initial double support and the first {QUICK_STEPS} steps, "
+            "so the numbers are NOT comparable with the paper's full runs."
+        )
+    try:
+        title = "talos-wbc: reproduction of the paper's evaluation" + (" (quick campaign)" if quick else "")
+        path = evaluate(runs, output, title=title, notes=notes, report=report)
+    except EvaluationError as error:
+        report(f"talos-wbc reproduce: {error}")
+        return 1, None
+    wall = time.perf_counter() - start
+    report(f"reproduce: report {path}; campaign wall time {wall:.0f} s ({wall / 60:.1f} min)")
+    if result.failed or (quick and ended_early):
+        for name, outcome in sorted(ended_early.items()):
+            report(f"reproduce: {name} {outcome.status}: {outcome.message}")
+        return 1, path
+    return 0, path
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quick", action="store_true", help="the first steps of each scenario only (CI check)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="use an existing Dask scheduler (tcp://host:port)")
+    parser.add_argument("--workers", type=int, default=DEFAULT_WORKERS, help="local worker processes (1 thread each)")
+    parser.add_argument("--worker-memory", default=DEFAULT_WORKER_MEMORY, help="memory limit per local worker")
+    parser.add_argument("--runs", type=Path, help="run store (default runs/full or runs/quick)")
+    parser.add_argument("--output", type=Path, help="report directory (default results or results/quick)")
+
+
+def run(arguments: argparse.Namespace) -> int:
+    code, _ = reproduce(
+        quick=arguments.quick,
+        scheduler=arguments.scheduler,
+        workers=arguments.workers,
+        worker_memory=arguments.worker_memory,
+        runs=arguments.runs,
+        output=arguments.output,
+        report=lambda line: print(line, file=sys.stderr, flush=True),
+    )
+    return code

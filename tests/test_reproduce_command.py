@@ -1,0 +1,53 @@
+"""``talos-wbc reproduce``: the campaign end to end (stand-in simulation) and the quick durations."""
+
+import functools
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+import campaign_stand_in as stand_in
+from pipelines.campaign import CampaignSetup
+from pipelines.reproduce_command import QUICK_MARGIN, QUICK_STEPS, quick_duration, reproduce
+from pipelines.report import TABLE_TITLES
+from planning.scenario import load_scenario
+
+TESTS = Path(__file__).resolve().parent
+
+
+def test_quick_duration_covers_the_initial_double_support_and_two_steps():
+    timing = load_scenario("walk20").timing
+    step = timing.single_support + timing.double_support
+    assert step == pytest.approx(1.015)  # paper VI-A: 0.9 s single, 0.115 s double support
+    assert quick_duration("walk20") == pytest.approx(timing.initial_double_support + 2 * step + QUICK_MARGIN)
+    assert QUICK_STEPS == 2
+
+
+def test_reproduce_runs_every_stage_on_its_own_local_cluster_and_checks_falls(tmp_path, monkeypatch):
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(TESTS), os.environ.get("PYTHONPATH")])))
+    runs, references = tmp_path / "runs", tmp_path / "references"
+    runs.mkdir()
+    (runs / "stand_in.json").write_text(json.dumps({"seconds": 0.0, "fallers": []}))
+    setup = CampaignSetup(
+        directory=runs,
+        simulate=stand_in.simulate_walk,
+        plan=functools.partial(stand_in.plan, references),
+        reference_path=lambda scenario: references / f"{scenario}.npz",
+        code_version=lambda: "stand-in",
+    )
+    lines = []
+    code, path = reproduce(quick=True, runs=runs, output=tmp_path / "results", report=lines.append, setup=setup)
+    assert code == 0
+    text = path.read_text()
+    assert all(f"### {title}:" in text for title in TABLE_TITLES)
+    assert "Quick campaign" in text and "13 runs (13 computed, 0 from the cache)" in text
+    assert any("campaign wall time" in line for line in lines)
+    # A run that falls makes the quick check fail, and only that controller's runs are recomputed.
+    (runs / "stand_in.json").write_text(json.dumps({"seconds": 0.0, "fallers": ["ik"]}))
+    for name in ("walk20__ik", "stairs__ik"):
+        (runs / f"{name}.json").unlink()
+    code, path = reproduce(quick=True, runs=runs, output=tmp_path / "results", report=lines.append, setup=setup)
+    assert code == 1
+    assert "13 runs (2 computed, 11 from the cache)" in path.read_text()
+    assert "| IK † | x-axis |" in path.read_text()
