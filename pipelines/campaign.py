@@ -179,7 +179,7 @@ def controller_settings(controller: str, scenario: str) -> dict[str, Any]:
     except ImportError:
         return settings
     makers = {
-        "ik": lambda: gains.IKGains(),
+        "ik": lambda: _for_scenario(gains.IKGains(), scenario),
         "tsid-position": lambda: gains.tsid_position_gains(scenario),
         "tsid-torque": lambda: gains.tsid_torque_gains(scenario),
     }
@@ -190,6 +190,12 @@ def controller_settings(controller: str, scenario: str) -> dict[str, Any]:
         except (AttributeError, TypeError, ValueError):
             settings["gains"] = "unavailable"
     return settings
+
+
+def _for_scenario(settings, scenario: str):
+    """Settings that have rough-terrain variants pick theirs (``for_scenario``), others are returned as they are."""
+    chooser = getattr(settings, "for_scenario", None)
+    return chooser(scenario) if callable(chooser) else settings
 
 
 def simulator_settings() -> dict[str, Any]:

@@ -459,7 +459,7 @@ def force_figure(logs: dict[str, RunLog], path: Path) -> Path | None:
     """Figure 5: vertical force on the left sole, one panel per controller."""
     if not logs:
         return None
-    figure, axes = plt.subplots(len(logs), 1, figsize=(10, 2.2 * len(logs)), sharex=True, squeeze=False)
+    figure, axes = plt.subplots(len(logs), 1, figsize=(10, 2.2 * len(logs)), sharex=True, sharey=True, squeeze=False)
     for row, (controller, log) in enumerate(logs.items()):
         axis = axes[row, 0]
         axis.plot(_time_of(log), log["left_wrench"][:, 2], color=CONTROLLER_COLOURS.get(controller), lw=0.8)

@@ -37,7 +37,7 @@ class RunSummary:
     work: MechanicalWork | None = None
     passivity: PassivityGaitMeasure | None = None
     compute: ComputeTime | None = None
-    peak_left_vertical_force: float | None = None  # N, max of the left sole's f_z
+    peak_left_vertical_force: float | None = None  # N, max of the left sole's f_z once walking (Fig. 5)
     wall_time: float | None = None  # s
     real_time_factor: float | None = None
     problems: dict[str, str] = field(default_factory=dict)
@@ -55,9 +55,17 @@ def _attempt(summary: RunSummary, name: str, function, *arguments):
 
 
 def peak_vertical_force(log: RunLog, foot: str = "left") -> float:
-    """Largest vertical contact force on a sole over the run (N)."""
+    """Largest vertical contact force on a sole from the first planned lift-off to the end (N).
+
+    The touch-down impacts of Fig. 5 happen while walking; the settling of the
+    robot on the ground in the first instants of a run is not an impact of the gait.
+    """
     wrench = channel(log, f"{foot}_wrench", 6).astype(float)
-    return float(np.nanmax(wrench[:, 2]))
+    airborne = ~(channel(log, "left_contact_reference").astype(bool) & channel(log, "right_contact_reference").astype(bool))
+    if not np.any(airborne):
+        raise MetricError(log, "no planned lift-off: the run never walks")
+    start = int(np.flatnonzero(airborne)[0])
+    return float(np.nanmax(wrench[start:, 2]))
 
 
 def summarize(log: RunLog) -> RunSummary:
