@@ -25,13 +25,41 @@ def _standing(robot: RobotDescription, mode: str = "position", **settings) -> St
     return StandingController(robot, mode=mode, settings=StandingSettings(**settings))
 
 
+def _ik(robot: RobotDescription, scenario: str = "walk20", **options):
+    from control.gains import IKGains
+    from control.ik_controller import IKController
+
+    return IKController(robot, gains=IKGains().for_scenario(scenario), **options)
+
+
+def _tsid_position(robot: RobotDescription, scenario: str = "walk20", **options):
+    from control.gains import tsid_position_gains
+    from control.tsid_position_controller import TSIDPositionController
+
+    return TSIDPositionController(robot, gains=tsid_position_gains(scenario), **options)
+
+
+def _tsid_torque(robot: RobotDescription, scenario: str = "walk20", **options):
+    from control.gains import tsid_torque_gains
+    from control.tsid_torque_controller import TSIDTorqueController
+
+    return TSIDTorqueController(robot, gains=tsid_torque_gains(scenario), **options)
+
+
 CONTROLLERS: dict[str, Callable[..., object]] = {
     "stand": _standing,
+    "ik": _ik,
+    "tsid-position": _tsid_position,
+    "tsid-torque": _tsid_torque,
 }
+# Controllers whose Table I gains depend on the scenario (they take ``scenario=``).
+SCENARIO_GAINS = ("ik", "tsid-position", "tsid-torque")
 
 
-def make_controller(name: str, robot: RobotDescription, **options):
-    """Build the controller registered as ``name``."""
+def make_controller(name: str, robot: RobotDescription, scenario: str | None = None, **options):
+    """Build the controller registered as ``name`` (with the scenario's gains where Table I has several)."""
     if name not in CONTROLLERS:
         raise UnknownControllerError(name)
+    if scenario is not None and name in SCENARIO_GAINS:
+        options["scenario"] = scenario
     return CONTROLLERS[name](robot, **options)

@@ -11,12 +11,16 @@ where ``f`` (12,) stacks both feet's wrenches (LOCAL_WORLD_ALIGNED at the
 soles) and is the minimum-norm solution of the floating-base rows of the
 static equation ``g_b(q) = J_b(q)^T f`` (the 6 unactuated rows of
 ``g = S^T tau + J^T f``), computed with ``numpy.linalg.lstsq``. The PD gains
-are scaled by each joint's effective inertia ``I_j = M_jj(q_des)`` (the
-diagonal of pinocchio's CRBA mass matrix): ``Kp = I_j w^2``, ``Kd = 2 zeta
-I_j w``, so every joint has the same closed-loop bandwidth ``w``. Uniform
-gains computed outside the integrator at 1 kHz diverge on the light distal
-joints (gripper, wrist: ``Kd T / I_j >> 2``); with ``w T << 1`` the
-zero-order hold is stable on every joint.
+are scaled by each joint's effective inertia, the inertia the joint drives
+when every other joint and the floating base are free,
+``I_j = 1 / (M^-1)_jj`` at ``q_des`` (pinocchio's CRBA mass matrix):
+``Kp = I_j w^2``, ``Kd = 2 zeta I_j w``. Uniform gains computed outside the
+integrator at 1 kHz diverge on the light distal joints (gripper, wrist:
+``Kd T / I_j >> 2``). The diagonal ``M_jj`` (other joints locked) is not
+enough either: the spectral radius of ``M^-1 diag(M_jj)`` is about 25 for
+TALOS, so the arm chain still rings at a quarter of the control rate; with
+``1 / (M^-1)_jj`` it is below 3, and ``2 zeta w T * 3 < 1`` keeps the
+zero-order hold stable on every mode.
 """
 
 from __future__ import annotations
@@ -62,7 +66,8 @@ class StandingController:
         self.posture = np.array(reference.posture[0], dtype=float)
         if self.mode == "torque":
             mass_matrix = pin.crba(self.model, self.data, reference.configuration(0))
-            inertia = np.diag(mass_matrix)[6:]
+            mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
+            inertia = 1.0 / np.diag(np.linalg.inv(mass_matrix))[6:]
             w, zeta = self.settings.bandwidth, self.settings.damping_ratio
             self.kp = inertia * w**2
             self.kd = 2.0 * zeta * inertia * w

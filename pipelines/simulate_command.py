@@ -84,7 +84,7 @@ def simulate(
         terrain = load_scenario(scenario)
         reference = load_reference(reference_path(scenario), period=plant.control_period)
     try:
-        instance = make_controller(controller, robot, **controller_options)
+        instance = make_controller(controller, robot, scenario=scenario, **controller_options)
     except TypeError as error:
         raise SimulationOverrideError(f"controller {controller!r} rejects the overrides: {error}") from error
     if progress:
@@ -109,6 +109,7 @@ def _parse_value(text: str):
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario_name", nargs="?", metavar="SCENARIO", help="scenario name (same as --scenario)")
     parser.add_argument("--scenario", default=STANDING_SCENARIO, help="scenario name, or 'standing' (flat, no reference)")
     parser.add_argument("--controller", default="stand", choices=sorted(CONTROLLERS))
     parser.add_argument("--mode", choices=("position", "torque"), help="actuation mode (controllers that have both)")
@@ -119,6 +120,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(arguments: argparse.Namespace) -> int:
+    if getattr(arguments, "scenario_name", None):
+        arguments.scenario = arguments.scenario_name
     overrides = {}
     for item in arguments.set:
         key, separator, value = item.partition("=")

@@ -49,7 +49,8 @@ def joint_group(name: str) -> str:
 class ServoGains:
     """Joint PD gains per group: Kp (N m/rad) and Kd (N m s/rad)."""
 
-    leg: tuple[float, float] = (2.0e4, 300.0)
+    # Kd 500 (not 300): the stance sway the servo sag excites at start dies out within 1 s.
+    leg: tuple[float, float] = (2.0e4, 500.0)
     torso: tuple[float, float] = (1.0e4, 150.0)
     arm: tuple[float, float] = (2.0e3, 30.0)
     wrist: tuple[float, float] = (300.0, 5.0)

@@ -30,9 +30,21 @@ from robot.talos import FOOT_NAMES, RobotDescription, load_talos
 from sim.fall_detection import FallDetector, FallThresholds
 from sim.plant import PlantError, PlantSettings, TalosPlant
 from sim.run_log import RunLog
-from sim.terrain_contact import sole_sphere_points
+from sim.terrain_contact import static_penetration
 
 GRAVITY_NORM = 9.81
+
+
+@dataclass(frozen=True)
+class Push:
+    """A constant external force (N, world frame) on the waist over [start, start + duration) s."""
+
+    start: float
+    duration: float
+    force: tuple[float, float, float]
+
+    def active(self, time: float) -> bool:
+        return self.start - 1e-9 <= time < self.start + self.duration - 1e-9
 
 
 @dataclass(frozen=True)
@@ -42,6 +54,7 @@ class ClosedLoopSettings:
     plant: PlantSettings = field(default_factory=PlantSettings)
     fall: FallThresholds = field(default_factory=FallThresholds)
     duration: float | None = None  # s; None: the reference's duration
+    pushes: tuple[Push, ...] = ()
 
     @property
     def control_period(self) -> float:
@@ -95,7 +108,7 @@ class _ClosedLoop:
         self.contact_reference = {foot: reference.contact(foot) for foot in FOOT_NAMES}
 
     def end(self, status: str, time: float, message: str) -> bool:
-        self.status, self.event_time, self.message = status, float(time), message
+        self.status, self.event_time, self.message = status, round(float(time), 9), message
         return False
 
     def sample(self, plant: TalosPlant, time: float) -> bool:
@@ -127,6 +140,9 @@ class _ClosedLoop:
         if problem is not None:
             self.log_missing_actuation(row)
             return self.end("controller_error", time, f"t = {time:.3f} s: {problem}")
+        if self.settings.pushes:
+            force = sum((np.asarray(p.force, dtype=float) for p in self.settings.pushes if p.active(time)), np.zeros(3))
+            plant.set_waist_force(force)
         try:
             actuation = plant.apply(command, state)
         except PlantError as error:
@@ -164,10 +180,10 @@ class _ClosedLoop:
         put(row, "q", state.q)
         put(row, "v", state.v)
         put(row, "zmp", state.zmp)
-        pin.forwardKinematics(model, data, state.q, state.v)
-        pin.updateFramePlacements(model, data)
+        # One kinematic pass serves the CoM, the centroidal momentum and the sole frames.
         com = pin.centerOfMass(model, data, state.q, state.v)
-        momentum = pin.computeCentroidalMomentum(model, data, state.q, state.v)
+        momentum = pin.computeCentroidalMomentum(model, data)
+        pin.updateFramePlacements(model, data)
         put(row, "com", com)
         put(row, "com_velocity", data.vcom[0])
         put(row, "dcm", com + data.vcom[0] / self.omega)
@@ -196,11 +212,7 @@ class _ClosedLoop:
         if not contact.preload:
             return 0.0
         feet = sum(bool(self.contact_reference[foot][0]) for foot in FOOT_NAMES)
-        spheres = feet * len(sole_sphere_points(self.robot, contact))
-        if spheres == 0:
-            return 0.0
-        stiffness = 1.0 / (1.0 / contact.sphere_stiffness + 1.0 / contact.terrain_stiffness)
-        return float(self.robot.mass * GRAVITY_NORM / (spheres * stiffness))
+        return static_penetration(self.robot, contact, feet)
 
     def run(self) -> RunLog:
         robot, reference = self.robot, self.reference
@@ -248,6 +260,7 @@ class _ClosedLoop:
             "exudyn_wall_time": max(wall_time - self.python_time, 0.0),
             "plant_settings": _jsonable(asdict(self.settings.plant)),
             "fall_thresholds": asdict(self.settings.fall),
+            "pushes": [_jsonable(asdict(push)) for push in self.settings.pushes],
         }
         log = RunLog(channels=self.recorder.result(), metadata=metadata)
         log.validate()

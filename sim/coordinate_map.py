@@ -18,12 +18,17 @@ theta_dot, phi_dot]`` with
 ``E`` is singular at pitch = +-90 deg, which a standing or walking humanoid's
 waist never reaches. ``v = J(x) x_dot`` with ``J = diag(R^T, E, I)``, so the
 Exudyn mass matrix is ``J^T M_pinocchio J``. Every function accepts a single
-state or a stack (..., n) of states.
+state or a stack (..., n) of states; single states take a scalar path through
+pinocchio's ``rpy`` module (it uses the same ``Rz Ry Rx`` convention), stacks
+a vectorised one through scipy's ``Rotation``.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+import pinocchio as pin
 from scipy.spatial.transform import Rotation
 
 EULER_SEQUENCE = "ZYX"  # intrinsic: R = Rz(yaw) Ry(pitch) Rx(roll)
@@ -59,12 +64,36 @@ def velocity_jacobian(coordinates: np.ndarray) -> np.ndarray:
     return jacobian
 
 
+def _single_exudyn_to_pinocchio(coordinates: np.ndarray, rates: np.ndarray | None):
+    yaw, pitch, roll = coordinates[3], coordinates[4], coordinates[5]
+    rotation = pin.rpy.rpyToMatrix(roll, pitch, yaw)
+    q = np.empty(coordinates.size + 1)
+    q[:3] = coordinates[:3]
+    quaternion = pin.Quaternion(rotation).coeffs()
+    q[3:7] = quaternion if quaternion[3] >= 0.0 else -quaternion  # canonical sign: w >= 0
+    q[7:] = coordinates[6:]
+    if rates is None:
+        return q, None
+    sp, cp, sr, cr = math.sin(pitch), math.cos(pitch), math.sin(roll), math.cos(roll)
+    yaw_rate, pitch_rate, roll_rate = rates[3], rates[4], rates[5]
+    v = np.empty(rates.size)
+    v[:3] = rotation.T @ rates[:3]
+    v[3] = -sp * yaw_rate + roll_rate
+    v[4] = sr * cp * yaw_rate + cr * pitch_rate
+    v[5] = cr * cp * yaw_rate - sr * pitch_rate
+    v[6:] = rates[6:]
+    return q, v
+
+
 def exudyn_to_pinocchio(coordinates: np.ndarray, rates: np.ndarray | None = None):
     """(q, v) in pinocchio's convention from Exudyn (x, x_dot); v is None when rates is None."""
     coordinates = np.asarray(coordinates, dtype=float)
+    if coordinates.ndim == 1:
+        return _single_exudyn_to_pinocchio(coordinates, None if rates is None else np.asarray(rates, dtype=float))
     euler = coordinates[..., 3:6]
     rotation = Rotation.from_euler(EULER_SEQUENCE, euler.reshape(-1, 3))
     quaternion = rotation.as_quat().reshape(euler.shape[:-1] + (4,))
+    quaternion *= np.where(quaternion[..., 3:4] < 0.0, -1.0, 1.0)  # canonical sign: w >= 0
     q = np.concatenate([coordinates[..., :3], quaternion, coordinates[..., 6:]], axis=-1)
     if rates is None:
         return q, None
@@ -83,6 +112,8 @@ def pinocchio_to_exudyn(q: np.ndarray, v: np.ndarray | None = None, yaw_hint: np
     coordinate that wound past +-pi maps back to the same value.
     """
     q = np.asarray(q, dtype=float)
+    if q.ndim == 1:
+        return _single_pinocchio_to_exudyn(q, None if v is None else np.asarray(v, dtype=float), yaw_hint)
     rotation = Rotation.from_quat(q[..., 3:7].reshape(-1, 4))
     euler = rotation.as_euler(EULER_SEQUENCE).reshape(q.shape[:-1] + (3,))
     if yaw_hint is not None:
@@ -101,4 +132,28 @@ def pinocchio_to_exudyn(q: np.ndarray, v: np.ndarray | None = None, yaw_hint: np
     roll_rate = wx + sp * yaw_rate
     angles_rate = np.stack([yaw_rate, pitch_rate, roll_rate], axis=-1)
     rates = np.concatenate([position_rate, angles_rate, v[..., 6:]], axis=-1)
+    return coordinates, rates
+
+
+def _single_pinocchio_to_exudyn(q: np.ndarray, v: np.ndarray | None, yaw_hint):
+    quaternion = q[3:7] / np.linalg.norm(q[3:7])
+    rotation = pin.Quaternion(quaternion[3], quaternion[0], quaternion[1], quaternion[2]).toRotationMatrix()
+    roll, pitch, yaw = pin.rpy.matrixToRpy(rotation)
+    if yaw_hint is not None:
+        yaw += 2.0 * math.pi * round((float(yaw_hint) - yaw) / (2.0 * math.pi))
+    coordinates = np.empty(q.size - 1)
+    coordinates[:3] = q[:3]
+    coordinates[3:6] = (yaw, pitch, roll)
+    coordinates[6:] = q[7:]
+    if v is None:
+        return coordinates, None
+    sp, cp, sr, cr = math.sin(pitch), math.cos(pitch), math.sin(roll), math.cos(roll)
+    wx, wy, wz = v[3], v[4], v[5]
+    yaw_rate = (sr * wy + cr * wz) / cp
+    rates = np.empty(v.size)
+    rates[:3] = rotation @ v[:3]
+    rates[3] = yaw_rate
+    rates[4] = cr * wy - sr * wz
+    rates[5] = wx + sp * yaw_rate
+    rates[6:] = v[6:]
     return coordinates, rates

@@ -14,10 +14,12 @@ Sensing at a control instant ``t``:
 - q, v: pinocchio convention from (x, x_dot);
 - foot wrenches: the generalised contact force vector ``f_c`` (38,) that
   Exudyn accumulates is ``J_l^T w_l + J_r^T w_r`` with ``J_foot`` the
-  sole-frame Jacobian (LOCAL_WORLD_ALIGNED, 6 x 38 in Exudyn coordinates) and
-  ``w = [force, moment]`` at the sole origin (world frame). The 38 x 12 system
-  has full column rank (each leg's six joints see only their own foot), so the
-  least-squares solution recovers both wrenches exactly;
+  sole-frame Jacobian (LOCAL_WORLD_ALIGNED) and ``w = [force, moment]`` at the
+  sole origin (world frame). Only the sole spheres touch the terrain, so the
+  six joint coordinates of a leg see that foot's wrench alone:
+  ``f_c[leg] = J_foot[:, leg]^T w_foot``, a 6 x 6 system, regular while the
+  knee is bent (it always is on TALOS). Joint coordinates are the same in
+  Exudyn and pinocchio, so no chain rule is needed;
 - centres of pressure and ZMP from ``planning.zmp``; contact flags from the
   sole-normal force.
 """
@@ -36,9 +38,9 @@ from planning.terrain import Surface
 from planning.zmp import centre_of_pressure, zmp_from_wrenches
 from robot.talos import FOOT_NAMES, RobotDescription
 from sim.actuation import ServoGains, saturate
-from sim.coordinate_map import euler_rate_matrix, exudyn_to_pinocchio, pinocchio_to_exudyn
+from sim.coordinate_map import exudyn_to_pinocchio, pinocchio_to_exudyn
 from sim.measurement import MeasuredState
-from sim.multibody_model import GRAVITY, add_talos_tree
+from sim.multibody_model import BASE_LINK, GRAVITY, add_talos_tree
 from sim.terrain_contact import ContactParameters, add_terrain_contact
 
 TIME_TOLERANCE = 1e-9  # s, matching integrator times to control instants
@@ -55,8 +57,12 @@ class PlantSettings:
     control_period: float = 1.0e-3  # s
     integrator_step: float = 1.0e-3  # s; a divisor of the control period
     spectral_radius: float = 0.8  # generalised-alpha numerical damping at infinite frequency
-    newton_relative_tolerance: float = 1.0e-4
+    newton_relative_tolerance: float = 1.0e-3
     modified_newton: bool = True  # keep the Newton Jacobian across steps while it converges
+    # Consistent initial accelerations: needed for an exact free fall, but their contact
+    # evaluation at a pre-loaded rest fails on inclines (discontinuous iteration); a
+    # pre-loaded standing start is at rest, so zero initial accelerations are nearly consistent.
+    compute_initial_accelerations: bool = False
     contact: ContactParameters = field(default_factory=ContactParameters)
     servo: ServoGains = field(default_factory=ServoGains)
     gravity: tuple[float, float, float] = tuple(GRAVITY)
@@ -121,7 +127,16 @@ class TalosPlant:
         self._position_offset = np.zeros(self._size)
         self._velocity_offset = np.zeros(self._size)
         self._last_applied = np.zeros(robot.n_actuated)
+        self._waist_force = np.zeros(3)
         self._initial = (x, x_dot)
+        # Velocity indices of each leg's joints (root excluded), the same in Exudyn coordinates.
+        self._leg_columns = {
+            foot: np.array(
+                [model_index for joint in robot.model.supports[robot.feet[foot].parent_joint_id][2:]
+                 for model_index in [robot.model.joints[joint].idx_v]]
+            )
+            for foot in FOOT_NAMES
+        }
         self.simulation_settings = self._simulation_settings()
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.current_time = 0.0
@@ -135,12 +150,11 @@ class TalosPlant:
         integration.generalizedAlpha.spectralRadius = self.settings.spectral_radius
         integration.newton.relativeTolerance = self.settings.newton_relative_tolerance
         integration.newton.useModifiedNewton = self.settings.modified_newton
-        settings.solutionSettings.writeSolutionToFile = False
-        settings.solutionSettings.writeInitialValues = False
-        settings.solutionSettings.sensorsWritePeriod = 1e9
-        settings.displayStatistics = False
-        settings.displayComputationTime = False
-        settings.linearSolverSettings.ignoreSingularJacobian = False
+        integration.generalizedAlpha.computeInitialAccelerations = self.settings.compute_initial_accelerations
+        settings.solution.file.write = False
+        settings.solution.file.writeInitialValues = False
+        settings.show.statistics = False
+        settings.show.computationTime = False
         return settings
 
     # ----------------------------------------------------------------- sensing
@@ -164,29 +178,21 @@ class TalosPlant:
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        rotation_transpose = data.oMi[1].rotation.T
-        euler_rates = euler_rate_matrix(x[3:6])
-        columns = []
-        for foot in FOOT_NAMES:
-            frame = self.robot.feet[foot].sole_frame_id
-            jacobian = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            # Chain rule to Exudyn coordinates: v = J_map x_dot (sim.coordinate_map).
-            jacobian[:, :3] = jacobian[:, :3] @ rotation_transpose
-            jacobian[:, 3:6] = jacobian[:, 3:6] @ euler_rates
-            columns.append(jacobian.T)
         generalized = self.contact_generalized_force()
-        stacked = np.hstack(columns)
-        solution, *_ = np.linalg.lstsq(stacked, generalized, rcond=None)
         wrenches, cops, contacts = {}, {}, {}
         positions, forces, moments = [], [], []
-        for index, foot in enumerate(FOOT_NAMES):
-            wrench = solution[6 * index : 6 * index + 6]
-            placement = data.oMf[self.robot.feet[foot].sole_frame_id]
-            local_normal = placement.rotation[:, 2] @ wrench[:3]
+        for foot in FOOT_NAMES:
+            frame = self.robot.feet[foot].sole_frame_id
+            leg = self._leg_columns[foot]
+            jacobian = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            # The leg's joint coordinates see only this sole's wrench: f_leg = J_leg^T w.
+            wrench = np.linalg.solve(jacobian[:, leg].T, generalized[leg])
+            placement = data.oMf[frame]
+            rotation, position = placement.rotation, placement.translation
             wrenches[foot] = wrench
-            contacts[foot] = bool(local_normal > self.settings.contact.contact_force_threshold)
-            cops[foot] = centre_of_pressure(placement.rotation, placement.translation, wrench[:3], wrench[3:])
-            positions.append(placement.translation.copy())
+            contacts[foot] = bool(rotation[:, 2] @ wrench[:3] > self.settings.contact.contact_force_threshold)
+            cops[foot] = centre_of_pressure(rotation, position, wrench[:3], wrench[3:])
+            positions.append(position.copy())
             forces.append(wrench[:3])
             moments.append(wrench[3:])
         zmp = zmp_from_wrenches(np.array(positions), np.array(forces), np.array(moments), self.zmp_plane_height)
@@ -241,6 +247,20 @@ class TalosPlant:
         self.mbs.SetObjectParameter(self.tree.object_index, "jointForceVector", self._joint_force)
         self._last_applied = applied
         return Actuation(commanded=commanded, applied=applied, saturated=saturated)
+
+    def set_waist_force(self, force: np.ndarray) -> None:
+        """External force (N, world frame) on the waist link's origin, until changed."""
+        force = np.asarray(force, dtype=float)
+        if force.shape != (3,) or not np.all(np.isfinite(force)):
+            raise PlantError(f"external force must be 3 finite numbers, got {force}")
+        if np.array_equal(force, self._waist_force):
+            return
+        self._waist_force = force.copy()
+        forces = [[0.0, 0.0, 0.0] for _ in range(self._size)]
+        # Exudyn 1.13 adds linkForces to the tree with the opposite sign of the documented
+        # "force acting on the link" (tests/test_sim_plant.py checks the CoM accelerates as F/m).
+        forces[BASE_LINK] = list(-force)
+        self.mbs.SetObjectParameter(self.tree.object_index, "linkForces", exu.Vector3DList(forces))
 
     # ----------------------------------------------------------------- stepping
     def run(self, duration: float, on_control_instant: Callable[[float], bool]) -> tuple[bool, str]:

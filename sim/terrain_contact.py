@@ -36,7 +36,9 @@ class ContactParameters:
 
     sphere_radius: float = 0.01  # m
     sphere_stiffness: float = 2.0e5  # N/m per sphere
-    sphere_damping: float = 2.0e3  # N s/m per sphere
+    # N s/m per sphere: critical damping of one sphere carrying an even eighth of TALOS
+    # (2 sqrt(k m / 8) = 3.0e3); the sway a position-servoed stance starts with then dies in ~1 s.
+    sphere_damping: float = 3.0e3
     terrain_stiffness: float = 1.0e10  # N/m, in series with the sphere: effectively rigid
     terrain_damping: float = 0.0  # N s/m, in parallel with the sphere
     friction: float | None = None  # overrides every surface's coefficient when set
@@ -60,6 +62,15 @@ def sole_sphere_points(robot: RobotDescription, parameters: ContactParameters) -
     ys = np.linspace(sole.y_min, sole.y_max, parameters.spheres_per_edge)
     points = [(x, y) for x in xs for y in ys if x in (xs[0], xs[-1]) or y in (ys[0], ys[-1])]
     return np.array([[x, y, 0.0] for x, y in points])
+
+
+def static_penetration(robot: RobotDescription, parameters: ContactParameters, feet_in_contact: int) -> float:
+    """Penetration (m) of every sole sphere when ``feet_in_contact`` soles carry the weight evenly."""
+    spheres = feet_in_contact * len(sole_sphere_points(robot, parameters))
+    if spheres == 0:
+        return 0.0
+    stiffness = 1.0 / (1.0 / parameters.sphere_stiffness + 1.0 / parameters.terrain_stiffness)
+    return float(robot.mass * 9.81 / (spheres * stiffness))
 
 
 @dataclass(frozen=True)
