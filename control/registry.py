@@ -1,7 +1,8 @@
 """Controllers by name: ``CONTROLLERS[name](robot, **options) -> Controller``.
 
 Each factory takes the robot description and keyword options (``mode`` where
-the controller exists in both actuation modes) and returns an object following
+the controller exists in both actuation modes, ``scenario`` the scenario name)
+and returns an object following
 ``control.command.Controller``. The pipeline (``talos-wbc simulate``) and the
 benchmarks look controllers up here.
 """
@@ -21,7 +22,8 @@ class UnknownControllerError(KeyError):
         return f"unknown controller {self.args[0]!r}; known: {sorted(CONTROLLERS)}"
 
 
-def _standing(robot: RobotDescription, mode: str = "position", **settings) -> StandingController:
+def _standing(robot: RobotDescription, mode: str = "position", scenario: str | None = None, **settings):
+    # The standing controller holds the reference's first posture whatever the scenario.
     return StandingController(robot, mode=mode, settings=StandingSettings(**settings))
 
 
