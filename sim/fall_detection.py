@@ -3,7 +3,7 @@
 The terrain height below a point (x, y) is the highest surface plane
 ``z = (offset - n_x x - n_y y) / n_z`` among the surfaces whose top polygon,
 projected on the horizontal plane, contains (x, y); outside every surface it is
-the lowest surface's height there. The robot has fallen when
+the lowest vertex height of all surfaces. The robot has fallen when
 
 - the waist origin is less than ``base_height_min`` (m) above the terrain
   below it, or
@@ -52,6 +52,7 @@ class TerrainHeight:
             raise ValueError("terrain height needs at least one surface")
         self.normals = np.array([s.normal for s in surfaces])
         self.offsets = np.array([s.offset for s in surfaces])
+        self.lowest = float(min(s.vertices[:, 2].min() for s in surfaces))
         # Inward edge normals of each polygon's horizontal projection (counterclockwise from above).
         self.edges = []
         for surface in surfaces:
@@ -66,7 +67,7 @@ class TerrainHeight:
         planes = (self.offsets[None, :] - points @ self.normals[:, :2].T) / self.normals[None, :, 2]
         inside = np.column_stack([np.all(points @ inward.T - bounds >= -1e-9, axis=1) for inward, bounds in self.edges])
         covered = np.where(inside, planes, -np.inf).max(axis=1)
-        return np.where(np.isfinite(covered), covered, planes.min(axis=1))
+        return np.where(np.isfinite(covered), covered, self.lowest)
 
 
 class FallDetector:

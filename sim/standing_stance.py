@@ -1,11 +1,12 @@
 """Standing configurations and terrains for simulator tests without a planned reference.
 
-- flat ground: half-sitting with the free-flyer height set so that both soles
-  lie on z = 0 (exact: the half-sitting soles are horizontal and level);
+- flat ground: both soles flat on z = 0 where half-sitting puts them (the
+  half-sitting soles themselves are rolled by 1.7 mrad, so lowering
+  half-sitting onto the ground would leave their edges 0.1 mm in and out);
 - an incline of ``angle`` rad rising along +x, both soles on it, facing uphill;
 - one foot on a step of ``height`` m, the other on the ground.
 
-The inclined and stepped stances come from the whole-body IK
+All three come from the whole-body IK
 (``planning.whole_body_ik``): soles on the surfaces (hard), CoM above the
 midpoint of the soles at half-sitting's CoM height over their mean height
 (hard), waist upright (soft), half-sitting posture (soft).
@@ -65,16 +66,29 @@ def _sole_heights(robot: RobotDescription, q: np.ndarray) -> dict[str, float]:
     return {foot: float(data.oMf[robot.feet[foot].sole_frame_id].translation[2]) for foot in FOOT_NAMES}
 
 
-def flat_ground_stance(robot: RobotDescription, friction: float = DEFAULT_FRICTION) -> Stance:
-    """Half-sitting on z = 0."""
+def _half_sitting_lowered(robot: RobotDescription) -> np.ndarray:
+    """Half-sitting with the free flyer lowered so that the soles' mean height is 0."""
     q = robot.half_sitting.copy()
-    heights = _sole_heights(robot, q)
-    q[2] -= np.mean(list(heights.values()))
-    return Stance(name="flat", surfaces=(flat_ground(friction),), q=q)
+    q[2] -= np.mean(list(_sole_heights(robot, q).values()))
+    return q
+
+
+def flat_ground_stance(robot: RobotDescription, friction: float = DEFAULT_FRICTION) -> Stance:
+    """Both soles flat on z = 0 at half-sitting's sole positions and headings."""
+    ground = flat_ground(friction)
+    q = _half_sitting_lowered(robot)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    poses = {}
+    for foot in FOOT_NAMES:
+        placement = data.oMf[robot.feet[foot].sole_frame_id]
+        yaw = float(np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0]))
+        poses[foot] = ground.sole_pose(placement.translation[0], placement.translation[1], yaw)
+    return Stance(name="flat", surfaces=(ground,), q=_stance_by_ik(robot, poses))
 
 
 def _stance_by_ik(robot: RobotDescription, foot_poses: dict[str, np.ndarray]) -> np.ndarray:
-    flat = flat_ground_stance(robot).q
+    flat = _half_sitting_lowered(robot)
     data = robot.model.createData()
     com_height = pin.centerOfMass(robot.model, data, flat)[2]
     middle = np.mean([pose[:3, 3] for pose in foot_poses.values()], axis=0)

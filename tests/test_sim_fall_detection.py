@@ -1,0 +1,35 @@
+"""Terrain height below points and the fall criteria."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from planning.terrain import Surface, box_surface
+from robot import load_talos
+from sim.fall_detection import FallDetector, FallThresholds, TerrainHeight
+from sim.standing_stance import flat_ground_stance
+
+
+def test_terrain_height_is_the_highest_surface_containing_the_point():
+    ground = Surface("ground", np.array([[-1, -1, 0.0], [1, -1, 0.0], [1, 1, 0.0], [-1, 1, 0.0]]), 0.8)
+    box = box_surface("box", np.array([0.5, 0.0, 0.2]), np.array([0.4, 0.4, 0.2]), 0.0, np.radians(10.0), 0.0, 0.8)
+    height = TerrainHeight((ground, box))
+    points = np.array([[0.0, 0.0], [0.5, 0.0], [0.6, 0.1], [3.0, 0.0]])
+    expected = [0.0, 0.2, box.height_at(0.6, 0.1), 0.0]  # outside everything: the lowest plane
+    np.testing.assert_allclose(height(points), expected, atol=1e-12)
+
+
+def test_standing_is_no_fall_and_low_bodies_are():
+    robot = load_talos()
+    stance = flat_ground_stance(robot)
+    detector = FallDetector(robot, stance.surfaces, FallThresholds())
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, stance.q)
+    assert detector.check(data) is None
+    sunk = stance.q.copy()
+    sunk[2] -= 0.6
+    pin.framesForwardKinematics(robot.model, data, sunk)
+    assert "waist" in detector.check(data)
+    strict = FallDetector(robot, stance.surfaces, FallThresholds(base_height_min=0.1, body_clearance=0.6))
+    pin.framesForwardKinematics(robot.model, data, stance.q)
+    assert "touches the terrain" in strict.check(data)  # knees are below 0.6 m
