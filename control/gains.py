@@ -39,6 +39,7 @@ class StabilizerGains:
     dcm_zmp: float = 1.0  # K_z,dcm
     admittance: float = 15.0  # K_p,adm
     integral_leak_rate: float = 0.2  # 1/s, leaky integrator of the DCM error (TALOS)
+    measurement_cutoff: float = 20.0  # Hz, first-order low-pass on the measured ZMP and DCM
 
 
 @dataclass(frozen=True)

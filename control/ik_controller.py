@@ -34,11 +34,22 @@ from control.tasks.se3_task import SE3Task
 from robot.talos import FOOT_NAMES, RobotDescription, load_talos
 
 
+# Velocity-level tolerance of each cascade QP (m/s, rad/s; 1e-5 rad/s moves a joint 1e-8 rad per
+# period). Tighter, ProxQP needs thousands of iterations on levels where many joint limits are
+# saturated in a nearly degenerate null space.
+CASCADE_TOLERANCE = 1e-5
+
+
+def cascade_solver() -> ProxsuiteSolver:
+    return ProxsuiteSolver(absolute_tolerance=CASCADE_TOLERANCE)
+
+
 class IKController:
+    name = "ik"
     mode = "position"
 
     def __init__(self, robot: RobotDescription | None = None, gains: IKGains | None = None, period: float = 0.001,
-                 solver_factory=ProxsuiteSolver):
+                 solver_factory=cascade_solver):
         self.robot = robot or load_talos()
         self.gains = gains or IKGains()
         self.period = period
@@ -73,12 +84,27 @@ class IKController:
         self.stabilizer.reset(self.reader.sample(0))
         self.q = np.array(state.q, dtype=float)
         self.v = np.zeros(self.robot.nv)
+        self._settle_internal_state()
 
-    def step(self, time_now: float, state, reference_index: int) -> Command:
-        start = time.perf_counter()
-        sample = self.reader.sample(reference_index)
-        _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
-        com = self.stabilizer.step(sample, dcm, state.zmp)
+    def _settle_internal_state(self, iterations: int = 200, tolerance: float = 1e-7) -> None:
+        """Converge the integrated state onto the first reference sample before the first command.
+
+        The plant starts on the planned configuration but pre-sunk into the terrain, so the
+        measured state misses the planned feet by a fraction of a millimetre; with the
+        deadbeat-like feet gain (K_p dt = 1) the first step would command that offset as a
+        velocity of metres per second. Settling offline removes the jump.
+        """
+        sample = self.reader.sample(0)
+        self._set_task_references(sample, (sample.com_position, sample.com_velocity, sample.com_acceleration))
+        for _ in range(iterations):
+            self.evaluation.update(self.q, np.zeros(self.robot.nv))
+            velocity = self.formulation.solve(self.evaluation).x
+            self.q = pin.integrate(self.robot.model, self.q, velocity * self.period)
+            if np.max(np.abs(velocity)) * self.period < tolerance:
+                break
+        self.v = np.zeros(self.robot.nv)
+
+    def _set_task_references(self, sample, com) -> None:
         for foot, task in self.foot_tasks.items():
             reference = sample.feet[foot]
             task.kp = self.gains.contacts if reference.in_contact else self.gains.feet
@@ -86,6 +112,13 @@ class IKController:
         self.com_height_task.set_reference(*com)
         self.com_task.set_reference(*com)
         self.waist_task.set_reference(sample.waist_rotation, sample.waist_angular_velocity, np.zeros(3))
+
+    def step(self, time_now: float, state, reference_index: int) -> Command:
+        start = time.perf_counter()
+        sample = self.reader.sample(reference_index)
+        _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
+        com = self.stabilizer.step(sample, dcm, state.zmp)
+        self._set_task_references(sample, com)
         self.evaluation.update(self.q, self.v)
         try:
             result = self.formulation.solve(self.evaluation)

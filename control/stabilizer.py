@@ -2,6 +2,12 @@
 
 Input: the reference sample and the measured CoM/DCM/ZMP. Output: the CoM
 reference ``(c*, dc*, ddc*)`` the whole-body QP tracks, and ``z*`` for the logs.
+
+The measured ZMP and DCM first pass a first-order low-pass filter
+``y_{k+1} = y_k + a (u - y_k)``, ``a = 1 - exp(-2 pi f_c dt)``: the foot impacts
+make the measured ZMP jump from heel to toe within a millisecond, and TALOS's
+stabiliser filters its force and base signals likewise (the paper's discussion).
+A NaN ZMP (no load) keeps the last filtered value.
 """
 
 from __future__ import annotations
@@ -19,12 +25,21 @@ class Stabilizer:
         self.dcm_controller = DCMController(gains, omega, period)
         self.admittance = CoMAdmittance(gains.admittance, period)
         self.desired_zmp = np.full(3, np.nan)
+        cutoff = gains.measurement_cutoff
+        self.smoothing = 1.0 if cutoff <= 0.0 else 1.0 - float(np.exp(-2.0 * np.pi * cutoff * period))
 
     def reset(self, sample: ReferenceSample) -> None:
         self.dcm_controller.reset()
         self.admittance.reset(sample.com_position, sample.com_velocity)
+        self.filtered_zmp = np.array(sample.zmp, dtype=float)
+        self.filtered_dcm = np.array(sample.dcm, dtype=float)
 
     def step(self, sample: ReferenceSample, dcm: np.ndarray, zmp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        a = self.smoothing
+        if np.all(np.isfinite(zmp)):
+            self.filtered_zmp += a * (zmp - self.filtered_zmp)
+        self.filtered_dcm += a * (dcm - self.filtered_dcm)
+        dcm, zmp = self.filtered_dcm, self.filtered_zmp
         self.desired_zmp = self.dcm_controller.desired_zmp(sample.zmp, sample.dcm, dcm, zmp)
         return self.admittance.step(
             sample.com_position, sample.com_velocity, sample.com_acceleration, zmp, self.desired_zmp

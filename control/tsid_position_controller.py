@@ -25,6 +25,7 @@ from robot.talos import RobotDescription, load_talos
 
 
 class TSIDPositionController:
+    name = "tsid-position"
     mode = "position"
 
     def __init__(self, robot: RobotDescription | None = None, gains: TSIDGains | None = None, period: float = 0.001,

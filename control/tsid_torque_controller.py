@@ -21,6 +21,7 @@ from robot.talos import RobotDescription, load_talos
 
 
 class TSIDTorqueController:
+    name = "tsid-torque"
     mode = "torque"
 
     def __init__(self, robot: RobotDescription | None = None, gains: TSIDGains | None = None, period: float = 0.001,

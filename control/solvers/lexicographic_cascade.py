@@ -1,19 +1,26 @@
-"""Lexicographic (strict-priority) least squares solved as a cascade of QPs.
+"""Lexicographic (strict-priority) least squares solved as a cascade of QPs in nested null spaces.
 
 Levels ``k = 0..K-1`` each hold rows ``A_k x ~ b_k``; every level shares the
-inequalities ``l <= C x <= u``. Level ``k`` solves
+inequalities ``l <= C x <= u``. The optimal set of level ``k`` given the levels
+above is ``{x : A_j x = A_j x*_j, j <= k} ∩ {l <= C x <= u}``, an affine set cut
+by the inequalities, so level ``k`` is solved on ``x = x*_{k-1} + N_{k-1} z``
+with ``N_{k-1}`` an orthonormal basis of the null space of ``[A_0; ...; A_{k-1}]``:
 
-    minimise    1/2 ||A_k x - b_k||^2 + 1/2 eps ||x||^2
-    subject to  A_j x = A_j x*_j   for every j < k   (keep the optimum above)
-                l <= C x <= u
+    minimise    1/2 ||A_k N z - (b_k - A_k x*_{k-1})||^2 + 1/2 eps ||z||^2
+    subject to  l - C x*_{k-1} <= C N z <= u - C x*_{k-1}
 
-with ``x*_j`` the solution of level ``j``. Fixing ``A_j x`` at its optimal value
-(instead of ``b_j``) keeps the lower levels feasible when a higher level could
-not be met exactly. The small damping ``eps`` makes each level strictly convex;
-it is the only way a lower level can alter a higher one's residual and is
-bounded by ``eps ||x||``.
+(``z = 0`` is feasible, so every level is feasible; the reduced bounds are
+widened by the solver tolerance where needed so that it stays so numerically,
+and the reduced rows are scaled to unit norm). Lower levels then cannot
+change the higher levels' task values at all (``A_j N = 0``), which is the
+strict priority, while the inequalities hold at every level. The damping
+``eps`` makes each level strictly convex (the smallest change of ``x``).
+Stacking equalities ``A_j x = A_j x*_j`` instead is equivalent in exact
+arithmetic but, with saturated joint limits, degenerate enough for ProxQP and
+OSQP to report infeasibility. The null spaces come from an SVD (rank tolerance
+``rank_tolerance`` relative to the largest singular value).
 
-Each level keeps its own solver instance so that every QP is warm-started from
+Each level keeps its own solver instance so that each QP is warm-started from
 the same level's previous solution.
 """
 
@@ -27,6 +34,8 @@ import numpy as np
 from control.solvers.quadratic_program import QPSolution, QuadraticProgram
 from control.tasks.task_rows import TaskRows
 
+ZERO_ROW = 1e-10  # norm below which a reduced inequality row constrains nothing
+
 
 @dataclass
 class CascadeResult:
@@ -36,10 +45,20 @@ class CascadeResult:
     iterations: int
 
 
+def null_space(matrix: np.ndarray, rank_tolerance: float) -> np.ndarray:
+    """Orthonormal basis (n x (n - rank)) of the null space of ``matrix``."""
+    _, singular, rows = np.linalg.svd(matrix, full_matrices=True)
+    if singular.size == 0:
+        return np.eye(matrix.shape[1])
+    rank = int(np.sum(singular > rank_tolerance * singular[0]))
+    return rows[rank:].T
+
+
 class LexicographicCascade:
-    def __init__(self, solver_factory: Callable[[], object], damping: float = 1e-6):
+    def __init__(self, solver_factory: Callable[[], object], damping: float = 1e-6, rank_tolerance: float = 1e-9):
         self.solver_factory = solver_factory
         self.damping = damping
+        self.rank_tolerance = rank_tolerance
         self._solvers: list = []
 
     def solve(
@@ -52,30 +71,43 @@ class LexicographicCascade:
         n = levels[0].matrix.shape[1]
         while len(self._solvers) < len(levels):
             self._solvers.append(self.solver_factory())
-        kept_rows: list[np.ndarray] = []
-        kept_values: list[np.ndarray] = []
         x = np.zeros(n)
+        basis = np.eye(n)
+        stacked: list[np.ndarray] = []
         level_solutions = []
         total_time, iterations = 0.0, 0
         for solver, level in zip(self._solvers, levels):
-            A, b = level.matrix, level.target
-            hessian = A.T @ A + self.damping * np.eye(n)
-            gradient = -A.T @ b
-            if kept_rows:
-                equality_matrix = np.vstack(kept_rows)
-                equality_vector = np.concatenate(kept_values)
-            else:
-                equality_matrix = np.zeros((0, n))
-                equality_vector = np.zeros(0)
+            if basis.shape[1] == 0:
+                level_solutions.append(x.copy())  # no freedom left: the level cannot act
+                continue
+            A = level.matrix @ basis
+            b = level.target - level.matrix @ x
+            m = basis.shape[1]
+            reduced = inequality_matrix @ basis
+            # x*_{k-1} meets the bounds only to the solver's tolerance; rows that the higher
+            # levels fixed (C N ~ 0) must not read as "0 >= 1e-12": keep z = 0 inside.
+            lower = np.minimum(inequality_lower - inequality_matrix @ x, 0.0)
+            upper = np.maximum(inequality_upper - inequality_matrix @ x, 0.0)
+            # Unit rows: joints almost fixed by the levels above leave rows of norm ~1e-5,
+            # which ProxQP's equilibration handles badly. Rows of norm ~0 constrain nothing.
+            norms = np.linalg.norm(reduced, axis=1)
+            kept = norms > ZERO_ROW
+            scale = 1.0 / norms[kept]
             program = QuadraticProgram(
-                hessian, gradient, equality_matrix, equality_vector,
-                inequality_matrix, inequality_lower, inequality_upper,
+                hessian=A.T @ A + self.damping * np.eye(m),
+                gradient=-A.T @ b,
+                equality_matrix=np.zeros((0, m)),
+                equality_vector=np.zeros(0),
+                inequality_matrix=reduced[kept] * scale[:, None],
+                inequality_lower=lower[kept] * scale,
+                inequality_upper=upper[kept] * scale,
             )
             solution: QPSolution = solver.solve(program)
-            x = solution.x
+            x = x + basis @ solution.x
             total_time += solution.solve_time
             iterations += solution.iterations
             level_solutions.append(x.copy())
-            kept_rows.append(A)
-            kept_values.append(A @ x)
+            stacked.append(level.matrix)
+            if level is not levels[-1]:
+                basis = null_space(np.vstack(stacked), self.rank_tolerance)
         return CascadeResult(x=x, level_solutions=level_solutions, solve_time=total_time, iterations=iterations)

@@ -40,7 +40,7 @@ class OsqpSolver:
             polishing=True,
             verbose=False,
         )
-        result = solver.solve()
+        result = solver.solve(raise_error=False)
         elapsed = time.perf_counter() - start
         if result.info.status_val not in (1,) or result.x is None or not np.all(np.isfinite(result.x)):
             raise QPError(f"osqp: {result.info.status}")

@@ -15,11 +15,12 @@ import proxsuite
 
 from control.solvers.quadratic_program import QPError, QPSolution, QuadraticProgram
 
+INFEASIBILITY_TOLERANCE = 1e-14
 INFINITY = 1e20  # proxsuite treats |bound| >= this as unbounded in practice
 
 
 class ProxsuiteSolver:
-    def __init__(self, absolute_tolerance: float = 1e-9, relative_tolerance: float = 0.0, max_iterations: int = 1000):
+    def __init__(self, absolute_tolerance: float = 1e-9, relative_tolerance: float = 0.0, max_iterations: int = 5000):
         self.absolute_tolerance = absolute_tolerance
         self.relative_tolerance = relative_tolerance
         self.max_iterations = max_iterations
@@ -33,6 +34,11 @@ class ProxsuiteSolver:
         settings.eps_rel = self.relative_tolerance
         settings.max_iter = self.max_iterations
         settings.verbose = False
+        # ProxQP's default infeasibility thresholds (1e-4) flag well-posed but badly scaled
+        # problems (saturated joint limits, targets of tens of m/s) as primal infeasible;
+        # a truly infeasible QP still ends at max_iter and is reported.
+        settings.eps_primal_inf = INFEASIBILITY_TOLERANCE
+        settings.eps_dual_inf = INFEASIBILITY_TOLERANCE
 
     def _initialise(self, program: QuadraticProgram, lower: np.ndarray, upper: np.ndarray) -> None:
         self._problem = proxsuite.proxqp.dense.QP(*program.dimensions)

@@ -1,0 +1,82 @@
+"""TSID weighted QP: full rigid-body dynamics, force bounds, proxsuite vs OSQP on the same problem."""
+
+import numpy as np
+import pytest
+
+from control.contacts.rigid_contact import FORCE_SIZE
+from control.gains import tsid_torque_gains
+from control.solvers.osqp_solver import OsqpSolver
+from control.solvers.proxsuite_solver import ProxsuiteSolver
+from control.tsid_problem import TSIDProblem
+from robot.talos import FOOT_NAMES, load_talos
+from tests.control_fixtures import random_state
+
+TIGHT = 1e-11
+
+
+def problem_at(seed, swing_foot=None):
+    robot = load_talos()
+    q, v = random_state(seed, spread=0.1)
+    v *= 0.2
+    problem = TSIDProblem(robot, tsid_torque_gains(), 0.001, ProxsuiteSolver(absolute_tolerance=TIGHT))
+    evaluation = problem.evaluation
+    evaluation.update(q, v)
+    rng = np.random.default_rng(seed)
+    for contact, task in zip(problem.contacts, problem.foot_tasks):
+        placement = evaluation.frame(contact.frame_id)[0]
+        contact.reference = placement
+        contact.active = contact.name != swing_foot
+        contact.ramp_factor = 1.0
+        task.set_reference(placement, rng.normal(0, 0.1, 6), rng.normal(0, 0.5, 6))
+    problem.com_task.set_reference(evaluation.com + rng.normal(0, 0.01, 3), np.zeros(3), np.zeros(3))
+    problem.waist_task.set_reference(np.eye(3), np.zeros(3), np.zeros(3))
+    return problem, q, v
+
+
+@pytest.mark.parametrize("swing_foot", [None, "right"])
+def test_solution_satisfies_the_rigid_body_dynamics_and_every_force_bound(swing_foot):
+    problem, q, v = problem_at(70, swing_foot)
+    solution = problem.solve(q, v)
+    evaluation = problem.evaluation
+    M, h = evaluation.mass_matrix, evaluation.nonlinear_effects
+    generalised_contact = sum(
+        c.force_jacobian_transpose(evaluation) @ solution.forces[c.name] for c in problem.contacts
+    )
+    selection = np.vstack([np.zeros((6, 32)), np.eye(32)])
+    residual = M @ solution.acceleration + h - selection @ solution.torques - generalised_contact
+    assert np.max(np.abs(residual)) < 1e-8
+    for contact in problem.contacts:
+        C, lower, upper = contact.force_inequalities()
+        values = C @ solution.forces[contact.name]
+        assert np.all(values <= upper + 1e-7) and np.all(values >= lower - 1e-7)
+        normal = contact.reference.rotation[:, 2]
+        corners = solution.forces[contact.name].reshape(4, 3)
+        if contact.active:
+            assert corners @ normal == pytest.approx(np.clip(corners @ normal, 0.0, None))
+            tangential = corners - np.outer(corners @ normal, normal)
+            # The pyramid is inscribed in the cone: |t| <= sqrt(2) mu n.
+            assert np.all(np.linalg.norm(tangential, axis=1) <= np.sqrt(2) * contact.friction_coefficient * (corners @ normal) + 1e-6)
+        else:
+            np.testing.assert_allclose(corners, 0.0, atol=1e-8)
+    assert np.all(np.abs(solution.torques) <= load_talos().limits.effort + 1e-6)
+    # Contact and swing-foot equality rows hold.
+    program = problem.formulation.last_program
+    x = solution.qp.x
+    assert np.max(np.abs(program.equality_matrix @ x - program.equality_vector)) < 1e-8
+    if swing_foot is None:
+        total = sum(solution.forces[f].reshape(4, 3).sum(axis=0) for f in FOOT_NAMES)
+        assert total[2] > 0.5 * load_talos().mass * 9.81
+
+
+@pytest.mark.parametrize("swing_foot", [None, "left"])
+def test_proxsuite_and_osqp_agree(swing_foot):
+    problem, q, v = problem_at(71, swing_foot)
+    problem.evaluation.update(q, v)
+    program = problem.formulation.build(problem.evaluation)
+    first = problem.formulation.solve(problem.evaluation, program)
+    second_qp = OsqpSolver().solve(program)
+    forces = second_qp.x[38:]
+    torques = problem.formulation.torques(problem.evaluation, second_qp.x[:38], forces)
+    np.testing.assert_allclose(first.acceleration, second_qp.x[:38], atol=1e-6)
+    np.testing.assert_allclose(first.torques, torques, atol=1e-6)
+    assert program.dimensions == (38 + 2 * FORCE_SIZE, 18, 2 * 21 + 64)

@@ -1,0 +1,46 @@
+"""IK cascade on TALOS: a CoM target out of reach never moves the feet; lower levels keep higher residuals."""
+
+import numpy as np
+import pinocchio as pin
+
+from control.ik_controller import IKController
+from control.robot_evaluation import RobotEvaluation
+from robot.talos import FOOT_NAMES, load_talos
+from sim.standing_reference import standing_reference
+from sim.standing_stance import flat_ground_stance
+
+
+def test_strict_priority_on_conflicting_talos_levels():
+    robot = load_talos()
+    stance = flat_ground_stance(robot)
+    reference = standing_reference(robot, stance.q, 0.1)
+    controller = IKController(robot)
+    controller.reader = None
+    q = stance.q.copy()
+    evaluation = RobotEvaluation(robot)
+    evaluation.update(q, np.zeros(38))
+    # Feet hold their placement; CoM 5 cm up and 10 cm forward at K_p = 100 (beyond the joint velocity limits
+    # of some joints); the waist turned 0.5 rad; the posture pulls every joint by 0.1 rad.
+    for foot in FOOT_NAMES:
+        placement = evaluation.frame(robot.feet[foot].sole_frame_id)[0]
+        controller.foot_tasks[foot].set_reference(placement, np.zeros(6), np.zeros(6))
+    com = evaluation.com + np.array([0.1, 0.0, 0.05])
+    controller.com_height_task.set_reference(com, np.zeros(3), np.zeros(3))
+    controller.com_task.set_reference(com, np.zeros(3), np.zeros(3))
+    controller.waist_task.set_reference(pin.exp3(np.array([0.0, 0.0, 0.5])), np.zeros(3), np.zeros(3))
+    controller.posture_task.posture = q[7:] + 0.1
+    result = controller.formulation.solve(evaluation)
+    levels = controller.formulation.last_levels
+    # Residual of each level at its own optimum (cascade prefix) vs at the final solution.
+    for k, level in enumerate(levels[:-1]):
+        own = np.linalg.norm(level.residual(result.level_solutions[k]))
+        final = np.linalg.norm(level.residual(result.x))
+        assert final <= own + 1e-5, (level.name, own, final)
+    # The feet (level 0) are met exactly despite every conflict below.
+    assert np.linalg.norm(levels[0].residual(result.x)) < 1e-6
+    # The conflict is real: solving the posture alone would move the feet.
+    posture_only = np.linalg.lstsq(levels[4].matrix, levels[4].target, rcond=None)[0]
+    assert np.linalg.norm(levels[0].residual(posture_only)) > 1e-2
+    # Joint velocity limits hold at every level.
+    lower, upper = controller.formulation.joint_limits.velocity_bounds(q)
+    assert np.all(result.x[6:] >= lower - 1e-4) and np.all(result.x[6:] <= upper + 1e-4)
