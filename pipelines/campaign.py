@@ -376,21 +376,14 @@ def run_campaign(
     result = CampaignResult()
     client, cluster = _client(scheduler_address, workers, worker_memory)
     try:
-        missing = sorted({s.scenario for s in specs if not Path(setup.reference_path(s.scenario)).is_file()})
-        if missing:
-            report(f"campaign: planning {', '.join(missing)}")
-            plans = client.map(setup.plan, missing, pure=False, key=[f"plan-{name}" for name in missing])
-            for scenario, future in zip(missing, plans):
-                try:
-                    future.result()
-                except Exception as error:  # noqa: BLE001 - reported with the scenario's name
-                    raise CampaignError(f"planning {scenario} failed: {error}") from error
-            # Released at once: a worker lost later must not make Dask plan again (the file is what counts).
-            client.cancel(plans)
-            del plans
-        inputs = run_inputs(specs, setup)
-        pending = []
+        unplanned = _plan_missing(client, specs, setup, report)
         for spec in specs:
+            if spec.scenario in unplanned:
+                result.outcomes[spec.name] = RunOutcome(spec.name, "", "failed", False, "", 0.0, unplanned[spec.scenario])
+        runnable = tuple(spec for spec in specs if spec.scenario not in unplanned)
+        inputs = run_inputs(runnable, setup)
+        pending = []
+        for spec in runnable:
             key = inputs[spec.name].key
             if store.is_done(spec, key):
                 manifest = store.manifest(spec) or {}
@@ -399,7 +392,10 @@ def run_campaign(
                 )
             else:
                 pending.append(spec)
-        report(f"campaign: {len(specs)} runs, {len(specs) - len(pending)} cached, {len(pending)} to compute")
+        report(
+            f"campaign: {len(specs)} runs, {len(runnable) - len(pending)} cached, {len(pending)} to compute"
+            + (f", {len(specs) - len(runnable)} without a reference" if unplanned else "")
+        )
         futures = {
             client.submit(
                 execute_run, spec, inputs[spec.name], str(setup.directory), setup.simulate,
@@ -433,6 +429,29 @@ def run_campaign(
             cluster.close()
     result.wall_time = time.perf_counter() - start
     return result
+
+
+def _plan_missing(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, report) -> dict[str, str]:
+    """Plan the scenarios that have no reference, as Dask tasks; returns {scenario: why it has none}."""
+    missing = sorted({s.scenario for s in specs if not Path(setup.reference_path(s.scenario)).is_file()})
+    if not missing:
+        return {}
+    report(f"campaign: planning {', '.join(missing)}")
+    plans = client.map(setup.plan, missing, pure=False, key=[f"plan-{name}" for name in missing])
+    failures = {}
+    for scenario, future in zip(missing, plans):
+        try:
+            future.result()
+        except Exception as error:  # noqa: BLE001 - that scenario's runs are reported failed, the others go on
+            failures[scenario] = f"planning {scenario} failed: {error}"
+        else:
+            if not Path(setup.reference_path(scenario)).is_file():
+                failures[scenario] = f"{setup.reference_path(scenario)}: no reference for scenario {scenario!r} after planning"
+        if scenario in failures:
+            report(f"campaign: {failures[scenario]}")
+    # Released at once: a worker lost later must not make Dask plan again (the file is what counts).
+    client.cancel(plans)
+    return failures
 
 
 def _executing_keys(dask_worker) -> list[str]:

@@ -162,11 +162,24 @@ def test_a_changed_reference_changes_the_key_and_only_its_runs_are_recomputed(tm
     assert {o.name for o in second.computed} == {"stairs__ik", "stairs__tsid-torque"}
 
 
-def test_missing_reference_after_planning_is_a_domain_error(tmp_path, cluster):
+def test_a_scenario_that_cannot_be_planned_fails_its_runs_only(tmp_path, cluster):
     setup = make_setup(tmp_path, 0.05)
-    setup.plan = functools.partial(stand_in.plan, tmp_path / "elsewhere")
+    references = tmp_path / "references"
+
+    def reference_path(scenario):  # stairs is planned elsewhere: its reference never appears
+        return (tmp_path / "elsewhere" if scenario == "stairs" else references) / f"{scenario}.npz"
+
+    setup.reference_path = reference_path
+    result = campaign(setup, cluster)
+    failed = {o.name: o.message for o in result.failed}
+    assert set(failed) == {"stairs__ik", "stairs__tsid-torque"}
+    assert "no reference for scenario 'stairs'" in failed["stairs__ik"]
+    assert len(result.computed) == len(SPECS) - 2
+    assert stand_in.count_markers(setup.directory, "computed").keys() == {
+        spec.name for spec in SPECS if spec.scenario != "stairs"
+    }
     with pytest.raises(CampaignError, match="no reference for scenario"):
-        campaign(setup, cluster)
+        run_inputs(SPECS, setup)
 
 
 def test_code_version_changes_with_any_source_byte(tmp_path):
