@@ -258,6 +258,7 @@ class _ClosedLoop:
             "controller_wall_time": self.controller_time,
             "python_wall_time": self.python_time,
             "exudyn_wall_time": max(wall_time - self.python_time, 0.0),
+            "newton_iterations_per_step": plant.newton_iterations_per_step(),
             "plant_settings": _jsonable(asdict(self.settings.plant)),
             "fall_thresholds": asdict(self.settings.fall),
             "pushes": [_jsonable(asdict(push)) for push in self.settings.pushes],

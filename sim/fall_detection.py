@@ -53,19 +53,26 @@ class TerrainHeight:
         self.normals = np.array([s.normal for s in surfaces])
         self.offsets = np.array([s.offset for s in surfaces])
         self.lowest = float(min(s.vertices[:, 2].min() for s in surfaces))
-        # Inward edge normals of each polygon's horizontal projection (counterclockwise from above).
-        self.edges = []
-        for surface in surfaces:
+        # Inward edge normals and offsets of each polygon's horizontal projection (counterclockwise
+        # from above), padded to one (surfaces, edges, 2) array so that one product tests every edge.
+        edge_count = max(len(s.vertices) for s in surfaces)
+        self.inward = np.zeros((len(surfaces), edge_count, 2))
+        self.bounds = np.full((len(surfaces), edge_count), -np.inf)
+        for index, surface in enumerate(surfaces):
             vertices = surface.vertices[:, :2]
             directions = np.roll(vertices, -1, axis=0) - vertices
             inward = np.column_stack([-directions[:, 1], directions[:, 0]])
             inward /= np.linalg.norm(inward, axis=1, keepdims=True)
-            self.edges.append((inward, np.einsum("ij,ij->i", inward, vertices)))
+            self.inward[index, : len(vertices)] = inward
+            self.bounds[index, : len(vertices)] = np.einsum("ij,ij->i", inward, vertices)
+        self.slopes = self.normals[:, :2] / self.normals[:, 2:3]
+        self.intercepts = self.offsets / self.normals[:, 2]
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         points = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
-        planes = (self.offsets[None, :] - points @ self.normals[:, :2].T) / self.normals[None, :, 2]
-        inside = np.column_stack([np.all(points @ inward.T - bounds >= -1e-9, axis=1) for inward, bounds in self.edges])
+        planes = self.intercepts[None, :] - points @ self.slopes.T
+        margins = np.einsum("kd,sed->kse", points, self.inward) - self.bounds[None]
+        inside = np.all(margins >= -1e-9, axis=2)
         covered = np.where(inside, planes, -np.inf).max(axis=1)
         return np.where(np.isfinite(covered), covered, self.lowest)
 
@@ -77,12 +84,11 @@ class FallDetector:
         self.robot = robot
         self.thresholds = thresholds
         self.terrain = TerrainHeight(surfaces)
-        self.frame_ids = [robot.model.getFrameId(name) for name in MONITORED_BODIES]
+        self.frame_ids = [robot.waist_frame_id] + [robot.model.getFrameId(name) for name in MONITORED_BODIES]
 
     def check(self, data: pin.Data) -> str | None:
         """Uses ``data.oMf`` (frame placements already updated for the configuration)."""
-        base = data.oMf[self.robot.waist_frame_id].translation
-        points = np.array([base] + [data.oMf[i].translation for i in self.frame_ids])
+        points = np.array([data.oMf[i].translation for i in self.frame_ids])
         if not np.all(np.isfinite(points)):
             return "non-finite body positions"
         clearance = points[:, 2] - self.terrain(points)

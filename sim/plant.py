@@ -57,7 +57,9 @@ class PlantSettings:
     control_period: float = 1.0e-3  # s
     integrator_step: float = 1.0e-3  # s; a divisor of the control period
     spectral_radius: float = 0.8  # generalised-alpha numerical damping at infinite frequency
-    newton_relative_tolerance: float = 1.0e-3
+    # Newton stops once the residual fell by this factor; 1e-2 changes a pushed stance by < 2e-4 rad
+    # and < 2 N against 1e-6 (bench_simulator) while needing ~1 iteration per step instead of 2-5.
+    newton_relative_tolerance: float = 1.0e-2
     modified_newton: bool = True  # keep the Newton Jacobian across steps while it converges
     # Consistent initial accelerations: needed for an exact free fall, but their contact
     # evaluation at a pre-loaded rest fails on inclines (discontinuous iteration); a
@@ -179,14 +181,21 @@ class TalosPlant:
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         generalized = self.contact_generalized_force()
+        # The leg's joint coordinates see only this sole's wrench: f_leg = J_leg^T w (one batched solve).
+        legs = np.stack(
+            [
+                pin.getFrameJacobian(model, data, self.robot.feet[foot].sole_frame_id, pin.LOCAL_WORLD_ALIGNED)[
+                    :, self._leg_columns[foot]
+                ].T
+                for foot in FOOT_NAMES
+            ]
+        )
+        solved = np.linalg.solve(legs, np.stack([generalized[self._leg_columns[foot]] for foot in FOOT_NAMES])[..., None])
         wrenches, cops, contacts = {}, {}, {}
         positions, forces, moments = [], [], []
-        for foot in FOOT_NAMES:
+        for index, foot in enumerate(FOOT_NAMES):
             frame = self.robot.feet[foot].sole_frame_id
-            leg = self._leg_columns[foot]
-            jacobian = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            # The leg's joint coordinates see only this sole's wrench: f_leg = J_leg^T w.
-            wrench = np.linalg.solve(jacobian[:, leg].T, generalized[leg])
+            wrench = solved[index, :, 0]
             placement = data.oMf[frame]
             rotation, position = placement.rotation, placement.translation
             wrenches[foot] = wrench
@@ -261,6 +270,11 @@ class TalosPlant:
         # "force acting on the link" (tests/test_sim_plant.py checks the CoM accelerates as F/m).
         forces[BASE_LINK] = list(-force)
         self.mbs.SetObjectParameter(self.tree.object_index, "linkForces", exu.Vector3DList(forces))
+
+    def newton_iterations_per_step(self) -> float | None:
+        """Average Newton iterations per integrator step so far (None before the first step)."""
+        iterations = self.solver.it
+        return iterations.newtonStepsCount / iterations.currentStepIndex if iterations.currentStepIndex else None
 
     # ----------------------------------------------------------------- stepping
     def run(self, duration: float, on_control_instant: Callable[[float], bool]) -> tuple[bool, str]:

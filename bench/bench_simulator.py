@@ -1,0 +1,95 @@
+"""Simulator speed: real-time factor of standing, position and torque mode, at 1 kHz.
+
+For each mode, ``RUNS`` runs of ``DURATION`` s of the standing controller on
+flat ground, each in a fresh child process (so that its peak resident memory
+is its own). Reported: the median real-time factor (simulated s per wall s)
+with its range, the median share of wall time spent in Exudyn (integration,
+contact), in the Python controller and in the rest of the Python side
+(sensing, logging, fall checks), the integrator's Newton iterations per step,
+and the peak RSS of a run. Optional variants (``BENCH_SIMULATOR_VARIANTS=1``)
+repeat the torque-mode run with other integrator settings.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import resource
+import statistics
+
+DURATION = 3.0  # s of standing
+RUNS = 3
+VARIANTS = {
+    "newton tol 1e-3": {"newton_relative_tolerance": 1e-3},
+    "newton tol 1e-6": {"newton_relative_tolerance": 1e-6},
+    "full Newton": {"modified_newton": False},
+    "rho_inf 0.6": {"spectral_radius": 0.6},
+}
+
+
+def _one_run(mode: str, plant_overrides: dict) -> dict:
+    from control.standing_controller import StandingController
+    from robot import load_talos
+    from sim.closed_loop import ClosedLoopSettings, run_closed_loop
+    from sim.plant import PlantSettings
+    from sim.standing_reference import standing_reference
+    from sim.standing_stance import flat_ground_stance
+
+    robot = load_talos()
+    stance = flat_ground_stance(robot)
+    reference = standing_reference(robot, stance.q, DURATION)
+    settings = ClosedLoopSettings(plant=PlantSettings(**plant_overrides))
+    log = run_closed_loop(stance.scenario(), reference, StandingController(robot, mode), settings, robot=robot)
+    metadata = dict(log.metadata)
+    metadata["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return metadata
+
+
+def measure(mode: str, plant_overrides: dict | None = None, runs: int = RUNS) -> dict:
+    context = multiprocessing.get_context("spawn")
+    results = []
+    for _ in range(runs):
+        with context.Pool(1) as pool:
+            results.append(pool.apply(_one_run, (mode, plant_overrides or {})))
+    if any(r["status"] != "completed" for r in results):
+        raise RuntimeError(f"{mode}: a standing run did not complete: {[r['message'] for r in results]}")
+    factors = [r["real_time_factor"] for r in results]
+
+    def share(key: str) -> float:
+        return statistics.median(r[key] / r["wall_time"] for r in results)
+
+    return {
+        "factor": statistics.median(factors),
+        "low": min(factors),
+        "high": max(factors),
+        "exudyn": share("exudyn_wall_time"),
+        "controller": share("controller_wall_time"),
+        "python": statistics.median((r["python_wall_time"] - r["controller_wall_time"]) / r["wall_time"] for r in results),
+        "newton": statistics.median(r["newton_iterations_per_step"] for r in results),
+        "rss": max(r["peak_rss_mib"] for r in results),
+    }
+
+
+def _row(label: str, result: dict) -> str:
+    return (
+        f"{label:<22} {result['factor']:6.2f}  [{result['low']:.2f}-{result['high']:.2f}]"
+        f"  {100 * result['exudyn']:6.1f}%  {100 * result['controller']:6.1f}%  {100 * result['python']:6.1f}%"
+        f"  {result['newton']:6.2f}  {result['rss']:7.0f}"
+    )
+
+
+def main() -> None:
+    print(f"standing on flat ground, {DURATION:.0f} s at 1 kHz, median of {RUNS} runs (child processes)")
+    header = f"{'run':<22} {'RTF':>6}  {'range':<11}  {'Exudyn':>7}  {'control':>7}  {'python':>7}  {'Newton':>6}  {'RSS MiB':>7}"
+    print(header)
+    print("-" * len(header))
+    for mode in ("position", "torque"):
+        print(_row(f"{mode} mode", measure(mode)), flush=True)
+    if os.environ.get("BENCH_SIMULATOR_VARIANTS"):
+        for label, overrides in VARIANTS.items():
+            print(_row(f"torque, {label}", measure("torque", overrides)), flush=True)
+    print("RTF: simulated s per wall s; shares of wall time; Newton: iterations per integrator step; RSS: peak of one run")
+
+
+if __name__ == "__main__":
+    main()
