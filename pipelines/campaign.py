@@ -405,7 +405,10 @@ def run_campaign(
         }
         remaining = set(futures)
         while remaining:
-            done, remaining = wait(remaining, timeout=PROGRESS_INTERVAL, return_when="FIRST_COMPLETED")
+            try:
+                done, remaining = wait(remaining, timeout=PROGRESS_INTERVAL, return_when="FIRST_COMPLETED")
+            except TimeoutError:  # nothing finished in the interval: just show progress
+                done = set()
             for future in done:
                 spec = futures[future]
                 try:

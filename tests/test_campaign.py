@@ -71,10 +71,12 @@ def test_the_paper_campaign_has_thirteen_runs():
     assert {"stairs__ik", "platforms__tsid-position", "walk20_fast__tsid-torque"} <= names
 
 
-def test_a_killed_worker_loses_only_its_run_and_nothing_is_computed_twice(tmp_path, cluster):
+def test_a_killed_worker_loses_only_its_run_and_nothing_is_computed_twice(tmp_path, cluster, monkeypatch):
+    monkeypatch.setattr("pipelines.campaign.PROGRESS_INTERVAL", 0.3)  # progress lines while runs are in flight
     setup = make_setup(tmp_path, 1.0)
+    lines = []
     outcome: dict = {}
-    thread = threading.Thread(target=lambda: outcome.update(result=campaign(setup, cluster)))
+    thread = threading.Thread(target=lambda: outcome.update(result=campaign(setup, cluster, report=lines.append)))
     thread.start()
     markers = setup.directory / "markers"
     victim = None
@@ -95,6 +97,7 @@ def test_a_killed_worker_loses_only_its_run_and_nothing_is_computed_twice(tmp_pa
     assert not thread.is_alive()
     result = outcome["result"]
     assert not result.failed
+    assert any(line.startswith("campaign: 0 done, 2 running, 4 left") for line in lines), lines
     store = RunStore(setup.directory)
     inputs = run_inputs(SPECS, setup)
     assert all(store.is_done(spec, inputs[spec.name].key) for spec in SPECS)
