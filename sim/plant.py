@@ -65,6 +65,9 @@ class PlantSettings:
     # evaluation at a pre-loaded rest fails on inclines (discontinuous iteration); a
     # pre-loaded standing start is at rest, so zero initial accelerations are nearly consistent.
     compute_initial_accelerations: bool = False
+    # Newton failures halve the step down to this (s); below it the run ends as an integrator
+    # failure (the default 1e-8 s takes a minute of futile halvings to give up).
+    minimum_step: float = 1.0e-5
     contact: ContactParameters = field(default_factory=ContactParameters)
     servo: ServoGains = field(default_factory=ServoGains)
     gravity: tuple[float, float, float] = tuple(GRAVITY)
@@ -153,6 +156,7 @@ class TalosPlant:
         integration.newton.relativeTolerance = self.settings.newton_relative_tolerance
         integration.newton.useModifiedNewton = self.settings.modified_newton
         integration.generalizedAlpha.computeInitialAccelerations = self.settings.compute_initial_accelerations
+        integration.minimumStepSize = self.settings.minimum_step
         settings.solution.file.write = False
         settings.solution.file.writeInitialValues = False
         settings.show.statistics = False

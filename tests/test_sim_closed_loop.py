@@ -146,3 +146,15 @@ def test_a_robot_pushed_over_ends_as_fell_at_the_event_time(robot):
     assert log.time[-1] == pytest.approx(event) and len(log.time) == round(event / PERIOD) + 1
     assert f"t = {event:.3f} s" in log.metadata["message"]
     assert log["q"][-1, 1] > 0.1  # it went the way it was pushed
+
+
+def test_an_integrator_failure_ends_the_run_cleanly_with_its_time(robot):
+    """A 1e8 N blow makes the step-size control give up: status integrator_failed, log up to the blow."""
+    stance = flat_ground_stance(robot)
+    push = Push(start=0.1, duration=0.05, force=(1e8, 0.0, 0.0))
+    log = stand(robot, stance, "torque", 0.5, pushes=(push,))
+    assert log.status == "integrator_failed"
+    assert 0.1 <= log.metadata["event_time"] < 0.15
+    assert "integrator failed" in log.metadata["message"]
+    assert log.time[-1] == pytest.approx(log.metadata["event_time"])
+    assert np.all(np.isfinite(log["q"]))
