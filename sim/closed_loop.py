@@ -228,6 +228,7 @@ class _ClosedLoop:
             zmp_plane_height=self.zmp_plane_height,
         )
         wall_start = clock.perf_counter()
+        cpu_start = clock.process_time()
         self.controller.reset(plant.measure(0.0), reference)
         keep_going = self.sample(plant, 0.0)
         if keep_going:
@@ -240,6 +241,7 @@ class _ClosedLoop:
                 last = (self.recorder.rows - 1) * self.period
                 self.end("integrator_failed", last, f"t = {last:.3f} s: integrator failed: {message}")
         wall_time = clock.perf_counter() - wall_start
+        cpu_time = clock.process_time() - cpu_start
         simulated = max(self.recorder.rows - 1, 0) * self.period
         metadata = {
             "scenario": self.scenario.name,
@@ -255,10 +257,14 @@ class _ClosedLoop:
             "wall_time": wall_time,
             "simulated_time": simulated,
             "real_time_factor": simulated / wall_time if wall_time > 0 else None,
+            # CPU seconds of this process: the factor a dedicated core would give on a shared machine
+            "cpu_time": cpu_time,
+            "cpu_real_time_factor": simulated / cpu_time if cpu_time > 0 else None,
             "controller_wall_time": self.controller_time,
             "python_wall_time": self.python_time,
             "exudyn_wall_time": max(wall_time - self.python_time, 0.0),
             "newton_iterations_per_step": plant.newton_iterations_per_step(),
+            "jacobian_updates": plant.jacobian_updates(),
             "plant_settings": _jsonable(asdict(self.settings.plant)),
             "fall_thresholds": asdict(self.settings.fall),
             "pushes": [_jsonable(asdict(push)) for push in self.settings.pushes],

@@ -7,7 +7,7 @@ the lowest vertex height of all surfaces. The robot has fallen when
 
 - the waist origin is less than ``base_height_min`` (m) above the terrain
   below it, or
-- the origin of a monitored body (knees, hips, elbows, hands, torso, head) is
+- the origin of a monitored body (knees, elbows, hands, head) is
   less than ``body_clearance`` (m) above the terrain below it (the origins lie
   inside the links, so a positive clearance stands for the link's thickness).
 """
@@ -22,16 +22,15 @@ import pinocchio as pin
 from planning.terrain import Surface
 from robot.talos import RobotDescription
 
+# The lowest points of a falling TALOS besides its soles (hips and torso stay above the waist
+# check's reach); each frame read costs ~1.3 us per control period.
 MONITORED_BODIES = (
-    "leg_left_1_link",
-    "leg_right_1_link",
     "leg_left_4_link",
     "leg_right_4_link",
     "arm_left_4_link",
     "arm_right_4_link",
     "arm_left_7_link",
     "arm_right_7_link",
-    "torso_2_link",
     "head_2_link",
 )
 
@@ -65,14 +64,16 @@ class TerrainHeight:
             inward /= np.linalg.norm(inward, axis=1, keepdims=True)
             self.inward[index, : len(vertices)] = inward
             self.bounds[index, : len(vertices)] = np.einsum("ij,ij->i", inward, vertices)
+        self.surface_count, self.edge_count = self.bounds.shape
+        self.inward_matrix = self.inward.reshape(-1, 2).T  # (2, surfaces * edges)
         self.slopes = self.normals[:, :2] / self.normals[:, 2:3]
         self.intercepts = self.offsets / self.normals[:, 2]
 
     def __call__(self, points: np.ndarray) -> np.ndarray:
         points = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
         planes = self.intercepts[None, :] - points @ self.slopes.T
-        margins = np.einsum("kd,sed->kse", points, self.inward) - self.bounds[None]
-        inside = np.all(margins >= -1e-9, axis=2)
+        margins = (points @ self.inward_matrix).reshape(-1, self.surface_count, self.edge_count) - self.bounds
+        inside = (margins >= -1e-9).all(axis=2)
         covered = np.where(inside, planes, -np.inf).max(axis=1)
         return np.where(np.isfinite(covered), covered, self.lowest)
 

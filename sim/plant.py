@@ -275,6 +275,10 @@ class TalosPlant:
         forces[BASE_LINK] = list(-force)
         self.mbs.SetObjectParameter(self.tree.object_index, "linkForces", exu.Vector3DList(forces))
 
+    def jacobian_updates(self) -> int:
+        """Newton Jacobians computed so far (each costs 2 x 38 residual evaluations with contact)."""
+        return int(self.solver.it.newtonJacobiCount)
+
     def newton_iterations_per_step(self) -> float | None:
         """Average Newton iterations per integrator step so far (None before the first step)."""
         iterations = self.solver.it
