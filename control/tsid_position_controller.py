@@ -2,7 +2,11 @@
 
 The QP is evaluated on the controller's own integrated state (section III-C):
 ``v <- v + dv dt``, ``q <- q (+) v dt`` (semi-implicit Euler), and the joint
-part of ``(q, v)`` is sent to the joint servos. The measured state is used only
+part of ``(q, v)`` is sent to the joint servos, with the QP's joint torques
+(of the integrated state) as the servo's feed-forward: without it the stiff
+servo must sag under load to produce the support torques (a few mrad on the
+stance knee, millimetres at the swing foot) and the swing foot strikes the
+ground early at every landing. ``torque_feedforward=False`` sends positions only. The measured state is used only
 for the CoM, DCM and ZMP of the stabiliser, whose CoM reference the QP's CoM task tracks.
 """
 
@@ -29,8 +33,9 @@ class TSIDPositionController:
     mode = "position"
 
     def __init__(self, robot: RobotDescription | None = None, gains: TSIDGains | None = None, period: float = 0.001,
-                 solver=None):
+                 solver=None, torque_feedforward: bool = True):
         self.robot = robot or load_talos()
+        self.torque_feedforward = torque_feedforward
         self.gains = gains or tsid_position_gains()
         self.period = period
         self.problem = TSIDProblem(self.robot, self.gains, period, solver or ProxsuiteSolver())
@@ -63,4 +68,7 @@ class TSIDPositionController:
         total = time.perf_counter() - start
         self.last_timing = StepTiming(setup=total - solution.qp.solve_time, solve=solution.qp.solve_time)
         self.info = ControllerInfo(desired_zmp=self.stabilizer.desired_zmp.copy(), desired_com_acceleration=com[2])
-        return Command("position", joint_positions=self.q[7:].copy(), joint_velocities=self.v[6:].copy())
+        feedforward = solution.torques.copy() if self.torque_feedforward else None
+        return Command(
+            "position", joint_positions=self.q[7:].copy(), joint_velocities=self.v[6:].copy(), joint_torques=feedforward
+        )

@@ -20,6 +20,9 @@ arithmetic but, with saturated joint limits, degenerate enough for ProxQP and
 OSQP to report infeasibility. The null spaces come from an SVD (rank tolerance
 ``rank_tolerance`` relative to the largest singular value).
 
+A level below the first whose QP fails to converge leaves ``x`` unchanged (it
+is reported in ``failed_levels``); a failure of level 0 raises.
+
 Each level keeps its own solver instance so that each QP is warm-started from
 the same level's previous solution.
 """
@@ -31,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.solvers.quadratic_program import QPSolution, QuadraticProgram
+from control.solvers.quadratic_program import QPError, QPSolution, QuadraticProgram
 from control.tasks.task_rows import TaskRows
 
 ZERO_ROW = 1e-10  # norm below which a reduced inequality row constrains nothing
@@ -43,6 +46,7 @@ class CascadeResult:
     level_solutions: list[np.ndarray]
     solve_time: float  # s, summed over levels
     iterations: int
+    failed_levels: list[int]  # levels below 0 whose QP did not converge (they left x unchanged)
 
 
 def null_space(matrix: np.ndarray, rank_tolerance: float) -> np.ndarray:
@@ -74,7 +78,8 @@ class LexicographicCascade:
         x = np.zeros(n)
         basis = np.eye(n)
         stacked: list[np.ndarray] = []
-        level_solutions = []
+        level_solutions: list[np.ndarray] = []
+        failed_levels: list[int] = []
         total_time, iterations = 0.0, 0
         for solver, level in zip(self._solvers, levels):
             if basis.shape[1] == 0:
@@ -102,7 +107,19 @@ class LexicographicCascade:
                 inequality_lower=lower[kept] * scale,
                 inequality_upper=upper[kept] * scale,
             )
-            solution: QPSolution = solver.solve(program)
+            try:
+                solution: QPSolution = solver.solve(program)
+            except QPError:
+                if not level_solutions:
+                    raise
+                # A lower level that does not converge (a degenerate null space with saturated
+                # limits) leaves x*_{k-1}: feasible, and every higher level kept exactly.
+                failed_levels.append(len(level_solutions))
+                level_solutions.append(x.copy())
+                stacked.append(level.matrix)
+                if level is not levels[-1]:
+                    basis = null_space(np.vstack(stacked), self.rank_tolerance)
+                continue
             x = x + basis @ solution.x
             total_time += solution.solve_time
             iterations += solution.iterations
@@ -110,4 +127,4 @@ class LexicographicCascade:
             stacked.append(level.matrix)
             if level is not levels[-1]:
                 basis = null_space(np.vstack(stacked), self.rank_tolerance)
-        return CascadeResult(x=x, level_solutions=level_solutions, solve_time=total_time, iterations=iterations)
+        return CascadeResult(x, level_solutions, total_time, iterations, failed_levels)

@@ -1,0 +1,101 @@
+"""Per-step compute time of the three whole-body controllers on walk20, beside the paper's Table VIII.
+
+Two measurements per controller:
+
+1. *replay*: the controller steps through every sample of the walk20 reference
+   (10 491 steps) on an ideal plant: the "measured" state is the reference
+   itself for TSID torque (its configuration, finite-difference velocity) and the
+   controller's own integrated state for the position schemes, with the planned
+   ZMP. No simulator, so the figures are the controller alone: median, p99 and max of set-up (pinocchio,
+   task and QP assembly) and solve (proxsuite), in ms.
+2. *closed loop*: one simulated walk20 run (Exudyn plant + controller); its
+   status and real-time factor (simulated time / wall time, >= 1 is real time).
+
+Peak resident memory of the process (MB) at the end. Table VIII (paper, 20 cm
+walk): IK 0.5 ms average (2 ms peak); TSID position 1.2 ms (4.5 ms); TSID
+torque 1.0 ms (2.8 ms).
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from control.registry import make_controller
+from planning.reference import load_reference, reference_path
+from robot.talos import FOOT_NAMES, load_talos
+from sim.measurement import MeasuredState
+
+PAPER_AVERAGE_MS = {"ik": 0.5, "tsid-position": 1.2, "tsid-torque": 1.0}
+PAPER_PEAK_MS = {"ik": 2.0, "tsid-position": 4.5, "tsid-torque": 2.8}
+CONTROLLERS = ("ik", "tsid-position", "tsid-torque")
+SCENARIO = "walk20"
+
+
+def replay_states(reference):
+    robot = load_talos()
+    count = reference.sample_count
+    configurations = [reference.configuration(i) for i in range(count)]
+    for i in range(count):
+        following = configurations[min(i + 1, count - 1)]
+        velocity = pin.difference(robot.model, configurations[i], following) / reference.period
+        contacts = {foot: bool(reference.contact(foot)[i]) for foot in FOOT_NAMES} if i == 0 else None
+        yield i, MeasuredState(
+            time=float(reference.time[i]), q=configurations[i], v=velocity, wrenches={}, centres_of_pressure={},
+            zmp=reference.zmp[i], contacts=contacts or {}, applied_torques=np.zeros(32),
+        )
+
+
+def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    robot = load_talos()
+    controller = make_controller(name, robot, scenario=SCENARIO)
+    states = list(replay_states(reference))
+    controller.reset(states[0][1], reference)
+    setup, solve, total = [], [], []
+    for index, state in states:
+        if controller.mode == "position" and index > 0:
+            state.q, state.v = controller.q.copy(), controller.v.copy()  # ideal servo
+        start = time.perf_counter()
+        controller.step(state.time, state, index)
+        total.append(time.perf_counter() - start)
+        setup.append(controller.last_timing.setup)
+        solve.append(controller.last_timing.solve)
+    return np.array(setup) * 1e3, np.array(solve) * 1e3, np.array(total) * 1e3
+
+
+def statistics(values: np.ndarray) -> str:
+    return f"{np.median(values):6.3f} {np.percentile(values, 99):6.3f} {np.max(values):6.2f}"
+
+
+def main(closed_loop: bool = True) -> None:
+    reference = load_reference(reference_path(SCENARIO), period=0.001)
+    print(f"controller step time on {SCENARIO} replay ({reference.sample_count} steps), ms: median p99 max")
+    print(f"{'controller':14s} {'set-up':>20s} {'solve':>20s} {'total':>20s}   mean  | paper avg (peak)")
+    for name in CONTROLLERS:
+        setup, solve, total = replay(name, reference)
+        print(
+            f"{name:14s} {statistics(setup):>20s} {statistics(solve):>20s} {statistics(total):>20s} "
+            f"{np.mean(total):6.3f} | {PAPER_AVERAGE_MS[name]:.1f} ({PAPER_PEAK_MS[name]:.1f})"
+        )
+    if closed_loop:
+        from pipelines.simulate_command import simulate
+
+        print(f"closed loop on {SCENARIO} (Exudyn plant + controller):")
+        for name in CONTROLLERS:
+            log = simulate(SCENARIO, name, progress=False)
+            m = log.metadata
+            step = (log["setup_time"] + log["solve_time"]) * 1e3
+            print(
+                f"{name:14s} {m['status']:16s} {m['simulated_time']:6.2f} s simulated, wall {m['wall_time']:6.1f} s, "
+                f"real-time factor {m['real_time_factor']:.2f}; controller median {np.nanmedian(step):.3f} ms, "
+                f"controller share of wall {m['controller_wall_time'] / m['wall_time']:.0%}"
+            )
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    print(f"peak RSS {peak:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
