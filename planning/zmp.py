@@ -34,13 +34,18 @@ def zmp_from_wrenches(
     forces = np.asarray(forces, dtype=float)
     moments = np.asarray(moments, dtype=float)
     total_force = forces.sum(axis=-2)
-    total_moment = (moments + np.cross(points, forces)).sum(axis=-2)
+    # Only the horizontal moment about the origin is needed: (tau + p x f)_x and _y, written out
+    # because np.cross costs ~15 us on the simulator's per-millisecond (2, 3) arrays.
+    px, py, pz = points[..., 0], points[..., 1], points[..., 2]
+    fx, fy, fz = forces[..., 0], forces[..., 1], forces[..., 2]
+    moment_x = (moments[..., 0] + py * fz - pz * fy).sum(axis=-1)
+    moment_y = (moments[..., 1] + pz * fx - px * fz).sum(axis=-1)
     normal = total_force[..., 2]
     valid = normal > MIN_NORMAL_FORCE
     safe = np.where(valid, normal, 1.0)
     zmp = np.empty(total_force.shape)
-    zmp[..., 0] = (plane_height * total_force[..., 0] - total_moment[..., 1]) / safe
-    zmp[..., 1] = (plane_height * total_force[..., 1] + total_moment[..., 0]) / safe
+    zmp[..., 0] = (plane_height * total_force[..., 0] - moment_y) / safe
+    zmp[..., 1] = (plane_height * total_force[..., 1] + moment_x) / safe
     zmp[..., 2] = plane_height
     zmp[~valid] = np.nan
     return zmp
