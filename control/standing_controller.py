@@ -10,7 +10,8 @@ joint servo does the rest.
 where ``f`` (12,) stacks both feet's wrenches (LOCAL_WORLD_ALIGNED at the
 soles) and is the minimum-norm solution of the floating-base rows of the
 static equation ``g_b(q) = J_b(q)^T f`` (the 6 unactuated rows of
-``g = S^T tau + J^T f``), computed with ``numpy.linalg.lstsq``. The PD gains
+``g = S^T tau + J^T f``): ``f = J_b (J_b^T J_b)^-1 g_b`` (``J_b`` is 12 x 6 of
+full column rank with both soles down, so the 6 x 6 normal matrix is regular). The PD gains
 are scaled by each joint's effective inertia, the inertia the joint drives
 when every other joint and the floating base are free,
 ``I_j = 1 / (M^-1)_jj`` at ``q_des`` (pinocchio's CRBA mass matrix):
@@ -83,7 +84,8 @@ class StandingController:
                 for foot in FOOT_NAMES
             ]
         )
-        wrenches, *_ = np.linalg.lstsq(jacobian[:, :6].T, gravity[:6], rcond=None)
+        base = jacobian[:, :6]
+        wrenches = base @ np.linalg.solve(base.T @ base, gravity[:6])
         return gravity[6:] - jacobian[:, 6:].T @ wrenches
 
     def step(self, time: float, state, reference_index: int) -> Command:
