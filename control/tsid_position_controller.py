@@ -53,6 +53,8 @@ class TSIDPositionController:
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()
+        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
+            raise ControlError(time_now, "measured state holds non-finite values")
         sample = self.reader.sample(reference_index)
         _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
         com = self.stabilizer.step(sample, dcm, state.zmp)

@@ -39,6 +39,8 @@ class TSIDTorqueController:
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()
+        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
+            raise ControlError(time_now, "measured state holds non-finite values")
         sample = self.reader.sample(reference_index)
         com = (sample.com_position, sample.com_velocity, sample.com_acceleration)
         self.problem.set_references(self.reader, sample, com)
