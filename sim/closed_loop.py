@@ -27,6 +27,7 @@ from control.command import Command, ControlError
 from planning.reference import Reference
 from planning.scenario import Scenario
 from robot.talos import FOOT_NAMES, RobotDescription, load_talos
+from sim.exudyn_module import MODULE_NAME as EXUDYN_MODULE_NAME
 from sim.fall_detection import FallDetector, FallThresholds
 from sim.plant import PlantError, PlantSettings, TalosPlant
 from sim.run_log import RunLog
@@ -264,6 +265,7 @@ class _ClosedLoop:
             "python_wall_time": self.python_time,
             "exudyn_wall_time": max(wall_time - self.python_time, 0.0),
             "newton_iterations_per_step": plant.newton_iterations_per_step(),
+            "exudyn_module": EXUDYN_MODULE_NAME,
             "jacobian_updates": plant.jacobian_updates(),
             "plant_settings": _jsonable(asdict(self.settings.plant)),
             "fall_thresholds": asdict(self.settings.fall),

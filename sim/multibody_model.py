@@ -20,12 +20,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import exudyn as exu
-import exudyn.itemInterface as items
 import numpy as np
 import pinocchio as pin
 
 from robot.talos import RobotDescription
+from sim.exudyn_module import exu, items
 
 BASE_LINK = 5  # the Exudyn link carrying the waist body
 VIRTUAL_BASE_JOINTS = (

@@ -29,7 +29,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
-import exudyn as exu
 import numpy as np
 import pinocchio as pin
 
@@ -39,6 +38,7 @@ from planning.zmp import centre_of_pressure, zmp_from_wrenches
 from robot.talos import FOOT_NAMES, RobotDescription
 from sim.actuation import ServoGains, saturate
 from sim.coordinate_map import exudyn_to_pinocchio, pinocchio_to_exudyn
+from sim.exudyn_module import exu
 from sim.measurement import MeasuredState
 from sim.multibody_model import BASE_LINK, GRAVITY, add_talos_tree
 from sim.terrain_contact import ContactParameters, add_terrain_contact
@@ -66,8 +66,9 @@ class PlantSettings:
     # pre-loaded standing start is at rest, so zero initial accelerations are nearly consistent.
     compute_initial_accelerations: bool = False
     # Newton failures halve the step down to this (s); below it the run ends as an integrator
-    # failure (the default 1e-8 s takes a minute of futile halvings to give up).
-    minimum_step: float = 1.0e-5
+    # failure. Touch-downs need steps well below 1e-5 s for the contact iteration to converge
+    # (walk20, tsid-torque, t = 2.9 s), so Exudyn's 1e-8 s stays, though giving up takes ~40 s.
+    minimum_step: float = 1.0e-8
     contact: ContactParameters = field(default_factory=ContactParameters)
     servo: ServoGains = field(default_factory=ServoGains)
     gravity: tuple[float, float, float] = tuple(GRAVITY)

@@ -19,12 +19,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import exudyn as exu
-import exudyn.itemInterface as items
 import numpy as np
 
 from planning.terrain import Surface
 from robot.talos import FOOT_NAMES, RobotDescription
+from sim.exudyn_module import exu, items
 from sim.multibody_model import TalosTree
 
 SPHERE_MATERIAL = 0  # friction material of the sole spheres; surface i uses material i + 1

@@ -7,6 +7,7 @@ from control.command import Command, ControlError, ControllerInfo, StepTiming
 from control.standing_controller import StandingController
 from robot import load_talos
 from sim.closed_loop import ClosedLoopSettings, Push, run_closed_loop
+from sim.plant import PlantSettings
 from sim.run_log import load_run_log
 from sim.standing_reference import standing_reference
 from sim.standing_stance import flat_ground_stance, incline_stance, step_stance
@@ -152,7 +153,8 @@ def test_an_integrator_failure_ends_the_run_cleanly_with_its_time(robot):
     """A 1e8 N blow makes the step-size control give up: status integrator_failed, log up to the blow."""
     stance = flat_ground_stance(robot)
     push = Push(start=0.1, duration=0.05, force=(1e8, 0.0, 0.0))
-    log = stand(robot, stance, "torque", 0.5, pushes=(push,))
+    plant = PlantSettings(minimum_step=1e-5)  # give up after 7 halvings, not 17
+    log = stand(robot, stance, "torque", 0.5, pushes=(push,), plant=plant)
     assert log.status == "integrator_failed"
     assert 0.1 <= log.metadata["event_time"] < 0.15
     assert "integrator failed" in log.metadata["message"]

@@ -1,12 +1,12 @@
 """The Exudyn kinematic tree reproduces pinocchio's rigid-body dynamics (crba, aba)."""
 
-import exudyn as exu
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from robot import load_talos
 from sim.coordinate_map import pinocchio_to_exudyn, velocity_jacobian
+from sim.exudyn_module import exu
 from sim.multibody_model import add_talos_tree, tree_parameters
 
 
