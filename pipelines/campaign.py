@@ -120,6 +120,10 @@ class CampaignResult:
     def computed(self) -> list[RunOutcome]:
         return [o for o in self.outcomes.values() if o.computed]
 
+    @property
+    def cached(self) -> list[RunOutcome]:
+        return [o for o in self.outcomes.values() if not o.computed and o.status != "failed"]
+
 
 def file_sha256(path: Path) -> str:
     digest = hashlib.sha256()
@@ -457,14 +461,23 @@ def _plan_missing(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, repo
     return failures
 
 
-def _executing_keys(dask_worker) -> list[str]:
-    return [str(task.key) for task in dask_worker.state.executing]
+def _processing_keys(dask_scheduler) -> list[tuple[int, list[str]]]:
+    """(threads, keys of the tasks assigned to it) of every worker."""
+    return [
+        (worker.nthreads, [str(task.key) for task in worker.processing])
+        for worker in dask_scheduler.workers.values()
+    ]
 
 
 def _running_count(client, keys: set[str]) -> int:
-    """How many of ``keys`` a worker is executing now (0 when the workers cannot say)."""
+    """How many of ``keys`` are executing now (0 when the scheduler cannot say).
+
+    Asked of the scheduler, not the workers: a worker inside a long C++ call
+    (a solver iterating) cannot answer until it returns. A worker executes at
+    most one task per thread; tasks assigned beyond that wait in its queue.
+    """
     try:
-        executing = client.run(_executing_keys, on_error="ignore")
+        workers = client.run_on_scheduler(_processing_keys)
     except Exception:  # noqa: BLE001 - progress display only
         return 0
-    return sum(1 for tasks in executing.values() if isinstance(tasks, list) for key in tasks if key in keys)
+    return sum(min(threads, sum(1 for key in assigned if key in keys)) for threads, assigned in workers)

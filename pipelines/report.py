@@ -353,11 +353,14 @@ def findings(summaries: Summaries) -> list[Finding]:
     expected = [(s, c) for s in paper.SCENARIO_LABELS if s != "walk60" for c in paper.CONTROLLERS]
     states = {pair: _completed(summaries.get(pair)) for pair in expected}
     failed = [f"{s}/{c}" for (s, c), ok in states.items() if ok is False]
-    verdict = None if any(ok is None for ok in states.values()) else not failed
+    missing = [f"{s}/{c}" for (s, c), ok in states.items() if ok is None]
+    # One run that did not complete decides it; only without one do missing runs leave it open.
+    verdict = False if failed else (None if missing else True)
     result.append(
         Finding("The three controllers walk every scenario, including the faster 20 cm walk (Section VI)",
                 "every run of the three controllers on walk20, walk20_fast, platforms, stairs completes",
-                "failed: " + (", ".join(failed) if failed else "none"), verdict)
+                "did not complete: " + (", ".join(failed) if failed else "none")
+                + (f"; missing: {', '.join(missing)}" if missing else ""), verdict)
     )
 
     def peak_force(summary: RunSummary):

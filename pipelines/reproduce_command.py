@@ -69,8 +69,9 @@ def reproduce(
     ended_early = {name: o for name, o in result.outcomes.items() if o.status != "completed"}
     kind = "quick" if quick else "full"
     notes = [
-        f"Campaign: {kind}, {len(specs)} runs ({len(result.computed)} computed, "
-        f"{len(specs) - len(result.computed)} from the cache), {campaign_time:.0f} s of wall time for the runs.",
+        f"Campaign: {kind}, {len(specs)} runs ({len(result.computed)} computed, {len(result.cached)} from the cache"
+        + (f", {len(result.failed)} failed" if result.failed else "")
+        + f"), {campaign_time:.0f} s of wall time for the runs.",
     ]
     if quick:
         notes.append(

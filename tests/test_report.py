@@ -83,6 +83,10 @@ def test_findings_follow_the_numbers(campaign_logs):
     verdicts = {item.claim: item.reproduced for item in findings(summaries)}
     assert verdicts["TSID torque tracks the planned ZMP best on stairs (Table V)"] is False
     assert verdicts["TSID torque walks 60 cm steps at 0.6 m/s (Section VI-B)"] is None
+    walks = "The three controllers walk every scenario, including the faster 20 cm walk (Section VI)"
+    assert verdicts[walks] is True
+    del summaries[("platforms", "ik")]
+    assert {item.claim: item.reproduced for item in findings(summaries)}[walks] is None
 
 
 def test_a_fallen_run_is_marked_in_the_tables(tmp_path, campaign_logs):
@@ -94,5 +98,6 @@ def test_a_fallen_run_is_marked_in_the_tables(tmp_path, campaign_logs):
     text = write_report(summaries, lambda s, c: logs.get((s, c)), tmp_path).read_text()
     assert "| IK † | x-axis |" in text
     assert "| stairs | IK | fell at t = 1.20 s |" in text
+    del summaries[("platforms", "ik")]  # a missing run does not hide a known failure
     verdicts = {item.claim: item.reproduced for item in findings(summaries)}
     assert verdicts["The three controllers walk every scenario, including the faster 20 cm walk (Section VI)"] is False

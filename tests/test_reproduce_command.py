@@ -50,4 +50,10 @@ def test_reproduce_runs_every_stage_on_its_own_local_cluster_and_checks_falls(tm
     code, path = reproduce(quick=True, runs=runs, output=tmp_path / "results", report=lines.append, setup=setup)
     assert code == 1
     assert "13 runs (2 computed, 11 from the cache)" in path.read_text()
+    # A scenario that cannot be planned: its runs are failed, not "from the cache".
+    (references / "walk60.npz").unlink()
+    setup.plan = functools.partial(stand_in.plan, tmp_path / "elsewhere")
+    code, path = reproduce(quick=True, runs=runs, output=tmp_path / "results", report=lines.append, setup=setup)
+    assert code == 1
+    assert "13 runs (0 computed, 12 from the cache, 1 failed)" in path.read_text()
     assert "| IK † | x-axis |" in path.read_text()
