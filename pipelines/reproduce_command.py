@@ -5,10 +5,11 @@ cached, by ``talos-wbc plan``), the 13 runs of ``pipelines.campaign`` on Dask
 (cached by content hash, resumable), then ``talos-wbc evaluate`` on their logs.
 Runs go to ``runs/full`` and the report to ``results/report.md``.
 
-``--quick`` runs the same campaign on the first steps of each scenario only:
-the initial double support, ``QUICK_STEPS`` steps (single + double support
-each) and ``QUICK_MARGIN`` seconds, i.e. about 3.3 s of each reference. It
-writes ``runs/quick`` and ``results/quick/report.md`` and fails (exit 1) unless
+``--quick`` runs the same campaign on the start of each scenario only: the
+initial double support, the first step's single support, the double support
+after its touch-down and ``QUICK_MARGIN`` seconds of the second step, so that
+every gait phase of Table VII occurs (about 3.3 s of a flat walk, 2.3 s of
+platforms and stairs). It writes ``runs/quick`` and ``results/quick/report.md`` and fails (exit 1) unless
 every run completed without a fall and every table was written: the CI check
 that every stage works end to end.
 """
@@ -30,18 +31,17 @@ from pipelines.campaign import (
 )
 from pipelines.evaluate_command import EvaluationError, evaluate
 
-QUICK_STEPS = 2
-QUICK_MARGIN = 0.3  # s after the second step's double support
+QUICK_MARGIN = 0.2  # s of the second step's single support
 RUN_ROOT = Path("runs")
 RESULT_ROOT = Path("results")
 
 
 def quick_duration(scenario: str) -> float:
-    """Seconds covering the initial double support and the first ``QUICK_STEPS`` steps."""
+    """Seconds covering the initial double support, the first step, its double support and ``QUICK_MARGIN``."""
     from planning.scenario import load_scenario
 
     timing = load_scenario(scenario).timing
-    return timing.initial_double_support + QUICK_STEPS * (timing.single_support + timing.double_support) + QUICK_MARGIN
+    return timing.initial_double_support + timing.single_support + timing.double_support + QUICK_MARGIN
 
 
 def reproduce(
@@ -75,8 +75,8 @@ def reproduce(
     ]
     if quick:
         notes.append(
-            f"Quick campaign: each run covers only the initial double support and the first {QUICK_STEPS} steps, "
-            "so the numbers are NOT comparable with the paper's full runs."
+            "Quick campaign: each run covers only the initial double support, the first step and the start of the "
+            "second, so the numbers are NOT comparable with the paper's full runs."
         )
     try:
         title = "talos-wbc: reproduction of the paper's evaluation" + (" (quick campaign)" if quick else "")

@@ -9,19 +9,28 @@ import pytest
 
 import campaign_stand_in as stand_in
 from pipelines.campaign import CampaignSetup
-from pipelines.reproduce_command import QUICK_MARGIN, QUICK_STEPS, quick_duration, reproduce
+from pipelines.reproduce_command import QUICK_MARGIN, quick_duration, reproduce
 from pipelines.report import TABLE_TITLES
 from planning.scenario import load_scenario
 
 TESTS = Path(__file__).resolve().parent
 
 
-def test_quick_duration_covers_the_initial_double_support_and_two_steps():
+def test_quick_duration_covers_every_gait_phase_of_the_first_step():
+    from planning.reference import load_reference, reference_path
+    from pipelines.metrics.passivity_gait_measure import phase_masks
+
     timing = load_scenario("walk20").timing
     step = timing.single_support + timing.double_support
     assert step == pytest.approx(1.015)  # paper VI-A: 0.9 s single, 0.115 s double support
-    assert quick_duration("walk20") == pytest.approx(timing.initial_double_support + 2 * step + QUICK_MARGIN)
-    assert QUICK_STEPS == 2
+    duration = quick_duration("walk20")
+    assert duration == pytest.approx(timing.initial_double_support + step + QUICK_MARGIN)
+    # On the committed reference, the shortened run holds a gait double support, a single support and a swing.
+    reference = load_reference(reference_path("walk20"), period=0.001)
+    kept = reference.time <= duration
+    masks = phase_masks({foot: reference.contact(foot)[kept] for foot in ("left", "right")})
+    for phase, feet in masks.items():
+        assert sum(mask.sum() for mask in feet.values()) > 50, phase
 
 
 def test_reproduce_runs_every_stage_on_its_own_local_cluster_and_checks_falls(tmp_path, monkeypatch):
@@ -57,3 +66,18 @@ def test_reproduce_runs_every_stage_on_its_own_local_cluster_and_checks_falls(tm
     assert code == 1
     assert "13 runs (0 computed, 12 from the cache, 1 failed)" in path.read_text()
     assert "| IK † | x-axis |" in path.read_text()
+
+
+def test_quick_reproduction_end_to_end_with_the_real_stages(tmp_path):
+    """``talos-wbc reproduce --quick``: real references, simulator and controllers on a local Dask cluster.
+
+    The CI check of issue 6: every stage runs, no run falls or stops, and the report holds every table.
+    """
+    lines = []
+    code, path = reproduce(quick=True, runs=tmp_path / "runs", output=tmp_path / "results", report=lines.append)
+    assert path is not None, "\n".join(lines[-20:])
+    text = path.read_text()
+    assert all(f"### {title}:" in text for title in TABLE_TITLES)
+    assert "13 runs (13 computed, 0 from the cache)" in text
+    assert code == 0, "\n".join(line for line in lines if line.startswith("reproduce:"))
+    assert "†" not in text
