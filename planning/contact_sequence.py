@@ -45,7 +45,7 @@ from robot import FOOT_NAMES
 ANKLE_HEIGHT = 0.107  # m, ankle joint (leg_*_6) above the sole origin along the sole normal (TALOS URDF)
 
 
-class ContactSequenceError(ValueError):
+class ContactSequenceError(ValueError, RuntimeError):
     """A footstep cannot be planned; the message names the step and the cause."""
 
     def __init__(self, step_label: str, cause: str, detail: str):

@@ -38,12 +38,13 @@ class CentroidalSettings:
     soft_constraint_weight: float = 1e4
     swing_apex_height: float = 0.10  # m above the higher of the two surfaces
     swing_clearance: float = 0.05  # m above step edges and platform rims
-    max_com_to_ankle: float = 0.95  # m, reach upper bound
+    max_com_to_ankle: float = 0.80  # m, reach upper bound (TALOS, waist upright: ~0.80-0.81 m measured by IK)
     min_com_to_ankle: float = 0.55  # m, reach lower bound
     whole_body_iterations: int = 1
     stored_period: float = 0.01  # s
     # Added by the multi-contact planner (planning/centroidal_problem.py, trust_region_solver.py):
-    reach_horizontal: float = 0.25  # m, |c_x - a_x|, |c_y - a_y| bound of the CoM about each standing ankle
+    reach_horizontal: float = 0.2  # m, |c_x - a_x|, |c_y - a_y| bound of the CoM about each standing ankle
+    com_height_offset: float = -0.05  # m added to the half-sitting CoM height (start, goal, nominal path)
     initial_trust_region: float = 0.3  # m and units of m g: trust radius r_0 of the first convex solve
     max_refinements: int = 10  # refinements allowed beyond `refinements` until the gap tolerance holds
     relaxation_tolerance: float = 1e-5  # N m, largest lever-arm relaxation gap accepted at convergence
@@ -55,7 +56,7 @@ class CentroidalSettings:
     angular_momentum_rate_weight: float = 10.0  # on |k_dot / (m g)|^2 dt  (m)
     com_tracking_weight: float = 1.0  # on the horizontal CoM distance to the nominal path, m^-2 s^-1
     com_height_weight: float = 100.0  # on the CoM height error to the nominal height, m^-2 s^-1
-    osqp_tolerance: float = 1e-9  # OSQP eps_abs = eps_rel (solutions are polished)
+    osqp_tolerance: float = 1e-6  # OSQP eps_abs = eps_rel (then polished: active-set KKT solve)
     ipopt_tolerance: float = 1e-9
 
 
