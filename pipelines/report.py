@@ -211,14 +211,16 @@ def compute_time_table(summaries: Summaries) -> list[str]:
     lines = [
         "### TABLE VIII: Comparison of the execution time [ms]",
         "",
-        "TSID torque's first column is the 20 cm walk, the 60 cm walk in brackets [ ].",
+        "TSID torque's first column is the 20 cm walk, the 60 cm walk in brackets [ ]. The peak is one step's",
+        "worst wall time, so it also measures the machine's load; our 99th percentile (no paper value) is the",
+        "steadier figure.",
         "",
     ]
     rows = []
+    names = {"average": "Average", "peak": "Peaks", "percentile_99": "99th percentile"}
     for controller in paper.CONTROLLERS:
-        for statistic in ("average", "peak"):
-            row = [_label(summaries, "walk20", controller) if statistic == "average" else "",
-                   "Average" if statistic == "average" else "Peaks"]
+        for statistic, name in names.items():
+            row = [_label(summaries, "walk20", controller) if statistic == "average" else "", name]
             for scenario in TABLE_SCENARIOS:
                 text = _time_cell(summaries, controller, scenario, statistic)
                 if scenario == "walk20" and controller == "tsid-torque":
@@ -232,7 +234,7 @@ def _time_cell(summaries: Summaries, controller: str, scenario: str, statistic: 
     summary = summaries.get((scenario, controller))
     ours = None if summary is None or summary.compute is None else getattr(summary.compute, statistic)
     theirs = paper.COMPUTE_TIME_MS[controller].get(scenario)
-    return cell(ours, None if theirs is None else getattr(theirs, statistic), 2)
+    return cell(ours, getattr(theirs, statistic, None), 2)
 
 
 def runs_table(summaries: Summaries) -> list[str]:
