@@ -369,7 +369,7 @@ def run_campaign(
     worker_memory: str = DEFAULT_WORKER_MEMORY,
     report: Callable[[str], None] = print,
 ) -> CampaignResult:
-    """Plan missing references, then run every spec not in the cache, on Dask; returns every outcome."""
+    """Bring the references up to date, then run every spec not in the cache, on Dask; returns every outcome."""
     from distributed import wait
 
     start = time.perf_counter()
@@ -380,7 +380,7 @@ def run_campaign(
     result = CampaignResult()
     client, cluster = _client(scheduler_address, workers, worker_memory)
     try:
-        unplanned = _plan_missing(client, specs, setup, report)
+        unplanned = _plan_references(client, specs, setup, report)
         for spec in specs:
             if spec.scenario in unplanned:
                 result.outcomes[spec.name] = RunOutcome(spec.name, "", "failed", False, "", 0.0, unplanned[spec.scenario])
@@ -438,22 +438,28 @@ def run_campaign(
     return result
 
 
-def _plan_missing(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, report) -> dict[str, str]:
-    """Plan the scenarios that have no reference, as Dask tasks; returns {scenario: why it has none}."""
-    missing = sorted({s.scenario for s in specs if not Path(setup.reference_path(s.scenario)).is_file()})
-    if not missing:
-        return {}
-    report(f"campaign: planning {', '.join(missing)}")
-    plans = client.map(setup.plan, missing, pure=False, key=[f"plan-{name}" for name in missing])
+def _plan_references(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, report) -> dict[str, str]:
+    """Bring every scenario's reference up to date, as Dask tasks; returns {scenario: why it has none}.
+
+    ``talos-wbc plan`` reuses a cached reference whose inputs did not change (a
+    quick check) and replans a stale or broken one. A scenario whose planning
+    fails keeps its existing reference file, if any, with a warning.
+    """
+    scenarios = sorted({s.scenario for s in specs})
+    report(f"campaign: references of {', '.join(scenarios)} (planned when missing or stale)")
+    plans = client.map(setup.plan, scenarios, pure=False, key=[f"plan-{name}" for name in scenarios])
     failures = {}
-    for scenario, future in zip(missing, plans):
+    for scenario, future in zip(scenarios, plans):
+        path = Path(setup.reference_path(scenario))
         try:
             future.result()
         except Exception as error:  # noqa: BLE001 - that scenario's runs are reported failed, the others go on
-            failures[scenario] = f"planning {scenario} failed: {error}"
-        else:
-            if not Path(setup.reference_path(scenario)).is_file():
-                failures[scenario] = f"{setup.reference_path(scenario)}: no reference for scenario {scenario!r} after planning"
+            if path.is_file():
+                report(f"campaign: planning {scenario} failed ({error}); using the existing {path}")
+            else:
+                failures[scenario] = f"planning {scenario} failed: {error}"
+        if scenario not in failures and not path.is_file():
+            failures[scenario] = f"{path}: no reference for scenario {scenario!r} after planning"
         if scenario in failures:
             report(f"campaign: {failures[scenario]}")
     # Released at once: a worker lost later must not make Dask plan again (the file is what counts).

@@ -77,8 +77,10 @@ def stand_in_fallers(directory: Path) -> list[str]:
 
 
 def plan(directory, scenario):
-    """Write a fake reference file (its bytes are what the cache key hashes)."""
+    """Write a fake reference file unless one exists (its bytes are what the cache key hashes)."""
     path = Path(directory) / f"{scenario}.npz"
+    if path.is_file():
+        return
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_bytes(f"reference of {scenario}".encode())
 
@@ -89,3 +91,7 @@ def count_markers(store: Path, kind: str) -> dict[str, int]:
         name = marker.name.split(".")[1]
         counts[name] = counts.get(name, 0) + 1
     return counts
+
+
+def failing_plan(scenario):
+    raise RuntimeError(f"planner of {scenario} unavailable in this build")

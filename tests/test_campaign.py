@@ -193,3 +193,14 @@ def test_code_version_changes_with_any_source_byte(tmp_path):
     source.write_text("K = 2\n")
     assert code_version(tmp_path, ("control",)) != before
     assert len(code_version()) == 64
+
+
+def test_a_failed_planning_keeps_an_existing_reference(tmp_path, cluster):
+    setup = make_setup(tmp_path, 0.05)
+    campaign(setup, cluster)  # the references now exist
+    setup.plan = stand_in.failing_plan
+    lines = []
+    result = campaign(setup, cluster, report=lines.append)
+    assert not result.failed and not result.computed
+    assert any("planning stairs failed (planner of stairs unavailable in this build); using the existing" in line
+               for line in lines)
