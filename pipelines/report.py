@@ -237,6 +237,47 @@ def _time_cell(summaries: Summaries, controller: str, scenario: str, statistic: 
     return cell(ours, getattr(theirs, statistic, None), 2)
 
 
+def main_table(summaries: Summaries) -> list[str]:
+    """One line per run of the paper: outcome, ZMP error, C_et, PGM, compute time, each ours (paper)."""
+    lines = ["### Main table: every run of the paper, ours (paper)", ""]
+    rows = []
+    for controller in paper.CONTROLLERS:
+        for scenario in _scenarios_of(controller):
+            summary = summaries.get((scenario, controller))
+            zmp = paper.ZMP_ERROR.get(scenario, {}).get(controller)
+            energy = paper.ENERGY_COST[controller][scenario]
+            pgm = paper.PASSIVITY_GAIT_MEASURE[controller][scenario]
+            time = paper.COMPUTE_TIME_MS[controller][scenario]
+            ours_zmp = None if summary is None else summary.zmp_error
+            ours_work = None if summary is None else summary.work
+            ours_pgm = None if summary is None else summary.passivity
+            ours_time = None if summary is None else summary.compute
+            if summary is None:
+                outcome = "no run"
+            elif summary.fall.ended_early:
+                outcome = f"{summary.fall.status}" + (f" at {summary.fall.time:.1f} s" if summary.fall.time else "")
+            else:
+                outcome = "completed"
+            rows.append(
+                [
+                    paper.CONTROLLER_LABELS[controller],
+                    paper.SCENARIO_LABELS[scenario],
+                    outcome,
+                    cell(ours_zmp and ours_zmp["x"].average, zmp and zmp["x"].average),
+                    cell(ours_zmp and ours_zmp["y"].average, zmp and zmp["y"].average),
+                    cell(ours_work and ours_work.energetic_cost_of_transport, energy.energetic_cost_of_transport, 2),
+                    " / ".join(
+                        cell(ours_pgm and getattr(ours_pgm, phase).value, getattr(pgm, phase), 2)
+                        for phase in ("double_support", "single_support", "flying_foot")
+                    ),
+                    cell(ours_time and ours_time.average, time.average, 2),
+                ]
+            )
+    header = ["Controller", "Simulation", "Outcome", "ZMP x avg [m]", "ZMP y avg [m]", "C_et [J/kg/m]",
+              "PGM DS / SS / FF", "Step time avg [ms]"]
+    return lines + _table(header, rows)
+
+
 def runs_table(summaries: Summaries) -> list[str]:
     """Every run: outcome, simulated time, wall time."""
     lines = ["### Runs", ""]
@@ -577,6 +618,7 @@ def report_text(summaries: Summaries, figures: dict[str, Path], directory: Path,
     ]
     lines += findings_section(findings(summaries)) + [""]
     sections = [
+        main_table(summaries),
         zmp_table(summaries, "walk20"),
         walk60_tracking_table(summaries),
         zmp_table(summaries, "platforms"),

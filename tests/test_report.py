@@ -57,6 +57,8 @@ def test_report_has_every_table_in_the_papers_layout_and_every_figure(tmp_path, 
     # Table II, IK row x-axis: our 0.030 offset beside the paper's 0.019.
     assert "| IK | x-axis | 0.030 (0.019) | 0.000 (0.022) | 0.030 (0.131) |" in text
     assert "|  | y-axis | 0.005 (0.011) |" in text  # Table II, TSID torque (paper 0.011)
+    assert "### Main table: every run of the paper, ours (paper)" in text
+    assert "| TSID torque | 60cm | completed | 0.010 (-) | 0.005 (-) |" in text
     # Table VI, TSID torque at 60 cm, E_m = 32 joints * 5 N m * 0.2 rad/s * 1.5 s = 48.0 J.
     assert "| TSID torque | 60cm | 48.0 (3147.2) |" in text
     for name in ("fig4_zmp_walk20", "fig5_left_force_walk20", "fig6_walk60", "fig7_angular_momentum_walk60",
