@@ -238,16 +238,18 @@ def _time_cell(summaries: Summaries, controller: str, scenario: str, statistic: 
 
 
 def main_table(summaries: Summaries) -> list[str]:
-    """One line per run of the paper: outcome, ZMP error, C_et, PGM, compute time, each ours (paper)."""
+    """One line per run of the campaign: outcome, ZMP error, C_et, PGM, compute time, each ours (paper)."""
     lines = ["### Main table: every run of the paper, ours (paper)", ""]
     rows = []
     for controller in paper.CONTROLLERS:
-        for scenario in _scenarios_of(controller):
+        scenarios = _scenarios_of(controller)
+        scenarios = scenarios[:1] + ("walk20_fast",) + scenarios[1:]  # the faster walk: no paper numbers
+        for scenario in scenarios:
             summary = summaries.get((scenario, controller))
             zmp = paper.ZMP_ERROR.get(scenario, {}).get(controller)
-            energy = paper.ENERGY_COST[controller][scenario]
-            pgm = paper.PASSIVITY_GAIT_MEASURE[controller][scenario]
-            time = paper.COMPUTE_TIME_MS[controller][scenario]
+            energy = paper.ENERGY_COST[controller].get(scenario)
+            pgm = paper.PASSIVITY_GAIT_MEASURE[controller].get(scenario)
+            time = paper.COMPUTE_TIME_MS[controller].get(scenario)
             ours_zmp = None if summary is None else summary.zmp_error
             ours_work = None if summary is None else summary.work
             ours_pgm = None if summary is None else summary.passivity
@@ -265,12 +267,13 @@ def main_table(summaries: Summaries) -> list[str]:
                     outcome,
                     cell(ours_zmp and ours_zmp["x"].average, zmp and zmp["x"].average),
                     cell(ours_zmp and ours_zmp["y"].average, zmp and zmp["y"].average),
-                    cell(ours_work and ours_work.energetic_cost_of_transport, energy.energetic_cost_of_transport, 2),
+                    cell(ours_work and ours_work.energetic_cost_of_transport,
+                         getattr(energy, "energetic_cost_of_transport", None), 2),
                     " / ".join(
-                        cell(ours_pgm and getattr(ours_pgm, phase).value, getattr(pgm, phase), 2)
+                        cell(ours_pgm and getattr(ours_pgm, phase).value, getattr(pgm, phase, None), 2)
                         for phase in ("double_support", "single_support", "flying_foot")
                     ),
-                    cell(ours_time and ours_time.average, time.average, 2),
+                    cell(ours_time and ours_time.average, getattr(time, "average", None), 2),
                 ]
             )
     header = ["Controller", "Simulation", "Outcome", "ZMP x avg [m]", "ZMP y avg [m]", "C_et [J/kg/m]",
