@@ -38,7 +38,7 @@ class TSIDPositionController:
         self.torque_feedforward = torque_feedforward
         self.gains = gains or tsid_position_gains()
         self.period = period
-        self.problem = TSIDProblem(self.robot, self.gains, period, solver or ProxsuiteSolver())
+        self.problem = TSIDProblem(self.robot, self.gains, period, solver or ProxsuiteSolver(), torque_limits=False)
         self.centroid = MeasuredCentroid(self.robot)
         self.last_timing = StepTiming()
         self.info = ControllerInfo()

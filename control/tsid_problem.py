@@ -35,7 +35,7 @@ MAXIMUM_NORMAL_FORCE = 3000.0  # N per sole
 
 
 class TSIDProblem:
-    def __init__(self, robot: RobotDescription, gains: TSIDGains, period: float, solver):
+    def __init__(self, robot: RobotDescription, gains: TSIDGains, period: float, solver, torque_limits: bool = True):
         self.robot = robot
         self.gains = gains
         self.evaluation = RobotEvaluation(robot)
@@ -74,7 +74,10 @@ class TSIDProblem:
                 WeightedTask(self.momentum_task, g.angular_momentum_weight),
             ],
             joint_limits=JointLimitBounds(robot.limits, period),
-            torque_limits=robot.limits.effort,
+            # The position scheme's torques are only a feed-forward of its own integrated model
+            # (the plant's servo saturates what it applies): bounding them would only make the
+            # internal QP infeasible when the stabiliser asks a fast CoM correction.
+            torque_limits=robot.limits.effort if torque_limits else np.full(robot.n_actuated, np.inf),
             solver=solver,
         )
 

@@ -7,7 +7,12 @@ Velocity level (one control period ``dt``, s): the next position stays inside
 Acceleration level: the same two limits reached after one period with the
 semi-implicit Euler integration ``v+ = v + dv dt``, ``q+ = q + v+ dt``:
 ``max((-v_max - v)/dt, (q_min - q - v dt)/dt^2) <= dv_j <= min((v_max - v)/dt, (q_max - q - v dt)/dt^2)``.
-A margin (rad) keeps a small gap to the URDF limits. When the current state is
+A joint running toward a limit is also made to brake in time: the position a
+constant ``dv`` reaches after the braking horizon ``T`` (0.1 s) must stay
+inside, ``q + v T + dv T^2 / 2 >= q_min + margin`` (and likewise below
+``q_max``); without it the one-period bound engages only a millisecond before
+the limit and asks a deceleration no joint torque can give, which makes the
+whole TSID QP infeasible. A margin (rad) keeps a small gap to the URDF limits. When the current state is
 already inside the margin (or outside), the bounds are widened so that they never
 demand more than stopping the joint, and the QP stays feasible.
 """
@@ -27,6 +32,7 @@ class JointLimitBounds:
     period: float
     position_margin: float = 0.005  # rad
     velocity_scale: float = 1.0
+    braking_horizon: float = 0.1  # s
 
     def velocity_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         joints = q[7:]
@@ -44,9 +50,17 @@ class JointLimitBounds:
         upper = np.minimum(
             (vmax - rates) / dt, (self.limits.position_upper - self.position_margin - joints - rates * dt) / dt**2
         )
+        horizon = self.braking_horizon
+        if horizon > dt:
+            lower = np.maximum(
+                lower, 2.0 * (self.limits.position_lower + self.position_margin - joints - rates * horizon) / horizon**2
+            )
+            upper = np.minimum(
+                upper, 2.0 * (self.limits.position_upper - self.position_margin - joints - rates * horizon) / horizon**2
+            )
         # Never demand more than stopping the joint within one period (a joint at or past its
         # limit, like the grippers closed at 0 in half-sitting, must not be thrown back).
         stop = -rates / dt
         lower = np.minimum(lower, np.maximum(stop, 0.0))
-        upper = np.maximum(upper, np.minimum(stop, 0.0))
+        upper = np.maximum(np.maximum(upper, np.minimum(stop, 0.0)), lower)
         return lower, upper
