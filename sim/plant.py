@@ -69,6 +69,10 @@ class PlantSettings:
     # failure. Touch-downs need steps well below 1e-5 s for the contact iteration to converge
     # (walk20, tsid-torque, t = 2.9 s), so Exudyn's 1e-8 s stays, though giving up takes ~40 s.
     minimum_step: float = 1.0e-8
+    # The contact's post-Newton step may propose step sizes of its own, which are off the control
+    # grid; off, a failed step is only ever halved (and so stays on the grid).
+    contact_recommended_step: bool = False
+    step_recovery: int = 10  # steps at a reduced size before it is doubled (on the grid)
     contact: ContactParameters = field(default_factory=ContactParameters)
     servo: ServoGains = field(default_factory=ServoGains)
     gravity: tuple[float, float, float] = tuple(GRAVITY)
@@ -95,7 +99,7 @@ class Actuation:
 
 
 class TalosPlant:
-    """TALOS in Exudyn on the given terrain, in one actuation mode."""
+    """TALOS in Exudyn on the given terrain, in one actuation mode; integrated once by ``run``."""
 
     def __init__(
         self,
@@ -135,17 +139,16 @@ class TalosPlant:
         self._last_applied = np.zeros(robot.n_actuated)
         self._waist_force = np.zeros(3)
         self._initial = (x, x_dot)
-        # Velocity indices of each leg's joints (root excluded), the same in Exudyn coordinates.
+        # Velocity indices of each leg's joints (universe and root excluded), the same in Exudyn coordinates.
+        model = robot.model
         self._leg_columns = {
-            foot: np.array(
-                [model_index for joint in robot.model.supports[robot.feet[foot].parent_joint_id][2:]
-                 for model_index in [robot.model.joints[joint].idx_v]]
-            )
+            foot: np.array([model.joints[j].idx_v for j in model.supports[robot.feet[foot].parent_joint_id][2:]])
             for foot in FOOT_NAMES
         }
         self.simulation_settings = self._simulation_settings()
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.current_time = 0.0
+        self.largest_sample_delay = 0.0  # s, integrator time past a control instant at its sample
         self._set_gains(np.zeros(robot.n_actuated, dtype=bool))
 
     # ----------------------------------------------------------------- settings
@@ -158,6 +161,10 @@ class TalosPlant:
         integration.newton.useModifiedNewton = self.settings.modified_newton
         integration.generalizedAlpha.computeInitialAccelerations = self.settings.compute_initial_accelerations
         integration.minimumStepSize = self.settings.minimum_step
+        integration.discontinuous.useRecommendedStepSize = self.settings.contact_recommended_step
+        # Exudyn would grow a reduced step back every 10 steps wherever it stands, which leaves the
+        # steps off the control grid; the plant grows it itself, only where it stays on the grid.
+        integration.adaptiveStepRecoverySteps = 2**30
         settings.solution.file.write = False
         settings.solution.file.writeInitialValues = False
         settings.show.statistics = False
@@ -280,6 +287,10 @@ class TalosPlant:
         """Newton Jacobians computed so far (each costs 2 x 38 residual evaluations with contact)."""
         return int(self.solver.it.newtonJacobiCount)
 
+    def integrator_steps(self) -> int:
+        """Integrator steps taken so far (the control periods times the substeps, plus any reductions)."""
+        return int(self.solver.it.currentStepIndex)
+
     def newton_iterations_per_step(self) -> float | None:
         """Average Newton iterations per integrator step so far (None before the first step)."""
         iterations = self.solver.it
@@ -296,13 +307,32 @@ class TalosPlant:
         integration.startTime = 0.0
         integration.endTime = duration
         integration.numberOfSteps = int(round(duration / self.settings.integrator_step))
-        state = {"next": 1, "stopped": False, "error": None}
+        state = {"next": 1, "stopped": False, "error": None, "size": self.settings.integrator_step, "count": 0}
+        largest_step = self.settings.integrator_step
+
+        def recover_step_size(time: float) -> None:
+            """Double a reduced step after ``step_recovery`` steps, when the doubled step ends on its own grid."""
+            size = self.solver.it.currentStepSize
+            if size >= largest_step * (1.0 - 1e-9):
+                return
+            if abs(size - state["size"]) > 1e-15:
+                state["size"], state["count"] = size, 0
+            state["count"] += 1
+            doubled = 2.0 * size
+            ratio = time / doubled
+            if state["count"] >= self.settings.step_recovery and abs(ratio - round(ratio)) < 1e-6:
+                self.solver.it.currentStepSize = min(doubled, largest_step)
+                state["count"] = 0
 
         def post_step(mbs, time):
+            recover_step_size(time)
             index = state["next"]
             if time < index * period - TIME_TOLERANCE:
                 return True
             state["next"] = index + 1
+            # After a step-size reduction the recovering steps may end past a control instant;
+            # the sample then comes late by the overshoot, which is recorded.
+            self.largest_sample_delay = max(self.largest_sample_delay, time - index * period)
             self.current_time = index * period
             try:
                 keep_going = bool(on_control_instant(index * period))
@@ -317,7 +347,7 @@ class TalosPlant:
         try:
             success = bool(self.solver.SolveSystem(self.mbs, self.simulation_settings))
             message = "" if success else self.solver.GetErrorString()
-        except (RuntimeError, exu.SolverError if hasattr(exu, "SolverError") else RuntimeError) as error:
+        except RuntimeError as error:  # exudyn.SolverError and the other Exudyn errors derive from it
             success, message = False, str(error)
         finally:
             self.mbs.SetPostStepUserFunction(0)

@@ -160,3 +160,17 @@ def test_an_integrator_failure_ends_the_run_cleanly_with_its_time(robot):
     assert "integrator failed" in log.metadata["message"]
     assert log.time[-1] == pytest.approx(log.metadata["event_time"])
     assert np.all(np.isfinite(log["q"]))
+
+
+def test_samples_stay_on_the_control_grid_through_step_reductions(robot):
+    """A 2 cm drop makes the integrator halve its step at touch-down; samples still fall on k T."""
+    stance = flat_ground_stance(robot)
+    dropped = stance.q.copy()
+    dropped[2] += 0.02
+    reference = standing_reference(robot, dropped, 0.6, PERIOD)
+    log = run_closed_loop(stance.scenario(), reference, StandingController(robot, "torque"), ClosedLoopSettings(), robot=robot)
+    assert log.status == "completed"
+    assert log.metadata["integrator_steps"] > 600  # the step was reduced at the impact
+    assert log.metadata["largest_sample_delay"] < 1e-9
+    normal = log["left_wrench"][-1, 2] + log["right_wrench"][-1, 2]
+    assert normal == pytest.approx(robot.mass * 9.81, rel=0.05)  # landed and standing
