@@ -174,10 +174,9 @@ class _ClosedLoop:
         put(row, "desired_zmp", np.full(3, np.nan))
 
     def log_plant(self, row: int, state) -> None:
+        """Measured channels of one instant; time, DCM and the reference follow in ``finish``."""
         put = self.recorder.put
         model, data = self.model, self.data
-        reference, index = self.reference, min(row, self.reference.sample_count - 1)
-        put(row, "time", row * self.period)
         put(row, "q", state.q)
         put(row, "v", state.v)
         put(row, "zmp", state.zmp)
@@ -187,7 +186,6 @@ class _ClosedLoop:
         pin.updateFramePlacements(model, data)
         put(row, "com", com)
         put(row, "com_velocity", data.vcom[0])
-        put(row, "dcm", com + data.vcom[0] / self.omega)
         put(row, "angular_momentum", momentum.angular)
         for foot in FOOT_NAMES:
             placement = data.oMf[self.robot.feet[foot].sole_frame_id]
@@ -196,12 +194,23 @@ class _ClosedLoop:
             put(row, f"{foot}_contact", state.contacts[foot], dtype=bool)
             put(row, f"{foot}_position", placement.translation)
             put(row, f"{foot}_orientation", pin.Quaternion(placement.rotation).coeffs())
-            put(row, f"{foot}_position_reference", reference.channels[f"{foot}_position"][index])
-            put(row, f"{foot}_contact_reference", bool(self.contact_reference[foot][index]), dtype=bool)
-        put(row, "com_reference", reference.com_position[index])
-        put(row, "zmp_reference", reference.zmp[index])
-        put(row, "dcm_reference", reference.dcm[index])
-        put(row, "angular_momentum_reference", reference.angular_momentum[index])
+
+    def finish(self) -> dict[str, np.ndarray]:
+        """All channels: the logged rows plus time, DCM and the reference at the same instants."""
+        channels = self.recorder.result()
+        rows = self.recorder.rows
+        index = np.minimum(np.arange(rows), self.reference.sample_count - 1)
+        reference = self.reference
+        channels["time"] = np.arange(rows) * self.period
+        channels["dcm"] = channels["com"] + channels["com_velocity"] / self.omega
+        channels["com_reference"] = reference.com_position[index]
+        channels["zmp_reference"] = reference.zmp[index]
+        channels["dcm_reference"] = reference.dcm[index]
+        channels["angular_momentum_reference"] = reference.angular_momentum[index]
+        for foot in FOOT_NAMES:
+            channels[f"{foot}_position_reference"] = reference.channels[f"{foot}_position"][index]
+            channels[f"{foot}_contact_reference"] = self.contact_reference[foot][index]
+        return channels
 
     def static_sinking(self) -> float:
         """Penetration (m) of the sole spheres carrying the robot's weight evenly at t = 0.
@@ -273,7 +282,7 @@ class _ClosedLoop:
             "fall_thresholds": asdict(self.settings.fall),
             "pushes": [_jsonable(asdict(push)) for push in self.settings.pushes],
         }
-        log = RunLog(channels=self.recorder.result(), metadata=metadata)
+        log = RunLog(channels=self.finish(), metadata=metadata)
         log.validate()
         return log
 
