@@ -16,7 +16,8 @@ recomputed. Logs are written to a unique temporary name and renamed, then the
 manifest is written the same way, so every file on disk is either complete or
 absent; an interrupted campaign resumes where it stopped.
 
-Execution. Runs are submitted to a ``distributed`` cluster: a
+Execution. Each scenario's reference is brought up to date by a ``talos-wbc plan`` task and its
+runs are submitted as soon as it is ready. Runs go to a ``distributed`` cluster: a
 ``LocalCluster`` of single-threaded worker processes by default (two on this
 machine, 1 GiB each), or an existing scheduler given by address. A task's
 return value is a few bytes and its product is on disk, so a killed worker
@@ -369,7 +370,11 @@ def run_campaign(
     worker_memory: str = DEFAULT_WORKER_MEMORY,
     report: Callable[[str], None] = print,
 ) -> CampaignResult:
-    """Bring the references up to date, then run every spec not in the cache, on Dask; returns every outcome."""
+    """Bring the references up to date and run every spec not in the cache, on Dask; returns every outcome.
+
+    Each scenario's runs are submitted as soon as its reference is ready, so a
+    long planning (the centroidal scenarios) does not hold back the other runs.
+    """
     from distributed import wait
 
     start = time.perf_counter()
@@ -380,52 +385,44 @@ def run_campaign(
     result = CampaignResult()
     client, cluster = _client(scheduler_address, workers, worker_memory)
     try:
-        unplanned = _plan_references(client, specs, setup, report)
-        for spec in specs:
-            if spec.scenario in unplanned:
-                result.outcomes[spec.name] = RunOutcome(spec.name, "", "failed", False, "", 0.0, unplanned[spec.scenario])
-        runnable = tuple(spec for spec in specs if spec.scenario not in unplanned)
-        inputs = run_inputs(runnable, setup)
-        pending = []
-        for spec in runnable:
-            key = inputs[spec.name].key
-            if store.is_done(spec, key):
-                manifest = store.manifest(spec) or {}
-                result.outcomes[spec.name] = RunOutcome(
-                    spec.name, key, manifest.get("status", "completed"), False, str(store.log_path(spec)), 0.0
-                )
-            else:
-                pending.append(spec)
-        report(
-            f"campaign: {len(specs)} runs, {len(runnable) - len(pending)} cached, {len(pending)} to compute"
-            + (f", {len(specs) - len(runnable)} without a reference" if unplanned else "")
-        )
-        futures = {
-            client.submit(
-                execute_run, spec, inputs[spec.name], str(setup.directory), setup.simulate,
-                key=f"run-{spec.name}-{inputs[spec.name].key[:12]}", pure=False,
-            ): spec
-            for spec in pending
+        scenarios = sorted({spec.scenario for spec in specs})
+        report(f"campaign: {len(specs)} runs; references of {', '.join(scenarios)} (planned when missing or stale)")
+        # ``talos-wbc plan`` reuses a cached reference whose inputs did not change and replans a stale one.
+        plans = {
+            client.submit(setup.plan, scenario, key=f"plan-{scenario}", pure=False): scenario for scenario in scenarios
         }
-        remaining = set(futures)
-        while remaining:
+        runs: dict[Any, tuple[RunSpec, RunInputs]] = {}
+        while plans or runs:
             try:
-                done, remaining = wait(remaining, timeout=PROGRESS_INTERVAL, return_when="FIRST_COMPLETED")
+                done, _ = wait(set(plans) | set(runs), timeout=PROGRESS_INTERVAL, return_when="FIRST_COMPLETED")
             except TimeoutError:  # nothing finished in the interval: just show progress
                 done = set()
             for future in done:
-                spec = futures[future]
-                try:
-                    outcome = future.result()
-                except Exception as error:  # noqa: BLE001 - one failed run must not stop the others
-                    outcome = RunOutcome(spec.name, inputs[spec.name].key, "failed", True, "", 0.0, repr(error))
-                result.outcomes[spec.name] = outcome
-                future.release()
-                report(
-                    f"campaign: {spec.scenario}/{spec.controller} {outcome.status} in {outcome.wall_time:.0f} s"
-                    + (f" ({outcome.message})" if outcome.message else "")
-                )
-            running = _running_count(client, {f.key for f in remaining})
+                if future in plans:
+                    scenario = plans.pop(future)
+                    scenario_specs = tuple(spec for spec in specs if spec.scenario == scenario)
+                    failure = _planning_failure(future, scenario, setup, report)
+                    # Released at once: a worker lost later must not make Dask plan again (the file is what counts).
+                    future.release()
+                    if failure is not None:
+                        report(f"campaign: {failure}")
+                        for spec in scenario_specs:
+                            result.outcomes[spec.name] = RunOutcome(spec.name, "", "failed", False, "", 0.0, failure)
+                        continue
+                    runs.update(_submit_runs(client, scenario_specs, setup, store, result, report))
+                else:
+                    spec, inputs = runs.pop(future)
+                    try:
+                        outcome = future.result()
+                    except Exception as error:  # noqa: BLE001 - one failed run must not stop the others
+                        outcome = RunOutcome(spec.name, inputs.key, "failed", True, "", 0.0, repr(error))
+                    result.outcomes[spec.name] = outcome
+                    future.release()
+                    report(
+                        f"campaign: {spec.scenario}/{spec.controller} {outcome.status} in {outcome.wall_time:.0f} s"
+                        + (f" ({outcome.message})" if outcome.message else "")
+                    )
+            running = _running_count(client, {future.key for future in runs})
             report(
                 f"campaign: {len(result.outcomes)} done, {running} running, "
                 f"{len(specs) - len(result.outcomes) - running} left  [{time.perf_counter() - start:.0f} s]"
@@ -438,33 +435,46 @@ def run_campaign(
     return result
 
 
-def _plan_references(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, report) -> dict[str, str]:
-    """Bring every scenario's reference up to date, as Dask tasks; returns {scenario: why it has none}.
+def _planning_failure(future, scenario: str, setup: CampaignSetup, report) -> str | None:
+    """Why a scenario has no usable reference after its planning task, or None when it has one.
 
-    ``talos-wbc plan`` reuses a cached reference whose inputs did not change (a
-    quick check) and replans a stale or broken one. A scenario whose planning
-    fails keeps its existing reference file, if any, with a warning.
+    A scenario whose planning fails keeps its existing reference file, if any, with a warning.
     """
-    scenarios = sorted({s.scenario for s in specs})
-    report(f"campaign: references of {', '.join(scenarios)} (planned when missing or stale)")
-    plans = client.map(setup.plan, scenarios, pure=False, key=[f"plan-{name}" for name in scenarios])
-    failures = {}
-    for scenario, future in zip(scenarios, plans):
-        path = Path(setup.reference_path(scenario))
-        try:
-            future.result()
-        except Exception as error:  # noqa: BLE001 - that scenario's runs are reported failed, the others go on
-            if path.is_file():
-                report(f"campaign: planning {scenario} failed ({error}); using the existing {path}")
-            else:
-                failures[scenario] = f"planning {scenario} failed: {error}"
-        if scenario not in failures and not path.is_file():
-            failures[scenario] = f"{path}: no reference for scenario {scenario!r} after planning"
-        if scenario in failures:
-            report(f"campaign: {failures[scenario]}")
-    # Released at once: a worker lost later must not make Dask plan again (the file is what counts).
-    client.cancel(plans)
-    return failures
+    path = Path(setup.reference_path(scenario))
+    try:
+        future.result()
+    except Exception as error:  # noqa: BLE001 - that scenario's runs are reported failed, the others go on
+        if not path.is_file():
+            return f"planning {scenario} failed: {error}"
+        report(f"campaign: planning {scenario} failed ({error}); using the existing {path}")
+    if not path.is_file():
+        return f"{path}: no reference for scenario {scenario!r} after planning"
+    return None
+
+
+def _submit_runs(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, store: RunStore, result, report) -> dict:
+    """Record the cached runs of one scenario and submit the others; returns {future: (spec, inputs)}."""
+    inputs = run_inputs(specs, setup)
+    submitted = {}
+    for spec in specs:
+        run = inputs[spec.name]
+        if store.is_done(spec, run.key):
+            manifest = store.manifest(spec) or {}
+            result.outcomes[spec.name] = RunOutcome(
+                spec.name, run.key, manifest.get("status", "completed"), False, str(store.log_path(spec)), 0.0
+            )
+            continue
+        future = client.submit(
+            execute_run, spec, run, str(setup.directory), setup.simulate,
+            key=f"run-{spec.name}-{run.key[:12]}", pure=False,
+        )
+        submitted[future] = (spec, run)
+    if specs:
+        report(
+            f"campaign: {specs[0].scenario}: reference ready; {len(specs) - len(submitted)} runs cached, "
+            f"{len(submitted)} submitted"
+        )
+    return submitted
 
 
 def _processing_keys(dask_scheduler) -> list[tuple[int, list[str]]]:

@@ -95,3 +95,10 @@ def count_markers(store: Path, kind: str) -> dict[str, int]:
 
 def failing_plan(scenario):
     raise RuntimeError(f"planner of {scenario} unavailable in this build")
+
+
+def slow_plan(directory, slow_scenario, seconds, scenario):
+    """The stand-in planner, ``seconds`` slower on ``slow_scenario``."""
+    if scenario == slow_scenario:
+        time.sleep(seconds)
+    plan(directory, scenario)

@@ -204,3 +204,15 @@ def test_a_failed_planning_keeps_an_existing_reference(tmp_path, cluster):
     assert not result.failed and not result.computed
     assert any("planning stairs failed (planner of stairs unavailable in this build); using the existing" in line
                for line in lines)
+
+
+def test_runs_start_as_soon_as_their_reference_is_ready(tmp_path, cluster):
+    setup = make_setup(tmp_path, 0.05)
+    setup.plan = functools.partial(stand_in.slow_plan, tmp_path / "references", "stairs", 3.0)
+    result = campaign(setup, cluster)
+    assert len(result.computed) == len(SPECS)
+    stairs_ready = (tmp_path / "references" / "stairs.npz").stat().st_mtime
+    markers = sorted((setup.directory / "markers").glob("computed.*"), key=lambda m: m.stat().st_mtime)
+    early = [m.name.split(".")[1] for m in markers if m.stat().st_mtime < stairs_ready]
+    # While one worker plans the stairs, the other has already run the other scenarios.
+    assert {"walk20__ik", "walk20__tsid-torque", "platforms__ik", "platforms__tsid-torque"} <= set(early)
