@@ -25,10 +25,14 @@ VARIANTS = {
     "full Newton": {"modified_newton": False},
     "rho_inf 0.6": {"spectral_radius": 0.6},
     "8 spheres per sole": {"spheres_per_edge": 3},
+    "range-checked Exudyn": {"checked_exudyn": True},
 }
 
 
 def _one_run(mode: str, plant_overrides: dict) -> dict:
+    plant_overrides = dict(plant_overrides)
+    if plant_overrides.pop("checked_exudyn", False):  # before the first import of Exudyn in this child
+        os.environ["TALOS_WBC_EXUDYN_CHECKED"] = "1"
     from control.standing_controller import StandingController
     from robot import load_talos
     from sim.closed_loop import ClosedLoopSettings, run_closed_loop
