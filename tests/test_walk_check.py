@@ -1,10 +1,10 @@
 """Closed loop in the Exudyn plant (issue 4 acceptance): standing 5 s, walk20, walk60.
 
 Each case is one real simulation (about 15-60 s of wall time each on this
-machine; about 4 minutes in all). The position schemes' walk20 runs are
-expected failures, declared strictly: in this plant they lose balance at the
-second step (see the report of issue 4); an unexpected pass fails the suite so
-that the mark is removed.
+machine; about 3 minutes in all). The position schemes' walk20 runs are not
+here: in this plant they lose balance at the 2nd-3rd step, and a falling robot
+slows Exudyn to minutes per run; ``python -m control.walk_check walk20 ik``
+shows them (README, Controllers).
 """
 
 import numpy as np
@@ -45,10 +45,6 @@ def test_standing_five_seconds(controller):
     [
         ("walk20", "tsid-torque"),
         ("walk60", "tsid-torque"),
-        pytest.param("walk20", "ik", marks=pytest.mark.xfail(strict=True, reason="falls at the 2nd step in the Exudyn plant")),
-        pytest.param(
-            "walk20", "tsid-position", marks=pytest.mark.xfail(strict=True, reason="falls at the 2nd step in the Exudyn plant")
-        ),
     ],
 )
 def test_walks_without_falling_on_plan(scenario, controller):
