@@ -300,15 +300,20 @@ def _checks(robot, scenario, sequence, problem, relaxation, ipopt, trajectory, c
     summary["joint_velocity_ratio_max"] = float(np.max(np.abs(rates) / robot.limits.velocity))
     summary["sole_on_surface_error_m"] = _sole_on_surface_error(robot, scenario, sequence, configurations, times)
     summary["swing_clearance_min_m"] = float(feet.swing_clearance)
-    # Friction use: largest |f_t| / (mu f_n) over corners carrying at least 1 N.
-    use = 0.0
+    # Friction use of each foot's resultant, max |F_t| / (mu F_n) (1 = on the pyramid), and of single corners.
+    foot_use, corner_use = 0.0, 0.0
+    mu = problem.settings.friction
     for blocks in problem.blocks:
         for block in blocks:
-            local = x[block.columns] * problem.weight
+            local = x[block.columns] * problem.weight  # (4, 3) in the sole frame
+            resultant = local.sum(axis=0)
+            if resultant[2] > 1.0:
+                foot_use = max(foot_use, float(np.max(np.abs(resultant[:2])) / (mu * resultant[2])))
             loaded = local[:, 2] > 1.0
             if np.any(loaded):
-                use = max(use, float(np.max(np.abs(local[loaded, :2]) / (problem.settings.friction * local[loaded, 2:3]))))
-    summary["friction_use_max"] = use
+                corner_use = max(corner_use, float(np.max(np.abs(local[loaded, :2]) / (mu * local[loaded, 2:3]))))
+    summary["friction_use_foot_max"] = foot_use
+    summary["friction_use_corner_max"] = corner_use
     failures = []
     for name, report in (("relaxation", relaxation), ("ipopt", ipopt)):
         if max(report.residuals["linear"], report.residuals["angular"]) > RESIDUAL_TOLERANCE:

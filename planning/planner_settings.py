@@ -35,7 +35,7 @@ class CentroidalSettings:
     cone_faces: int = 4
     trust_region_threshold: float = 0.15  # raised to the iteration number
     refinements: int = 2
-    soft_constraint_weight: float = 1e4
+    soft_constraint_weight: float = 1.0  # on the relaxation auxiliaries; momentumopt's 1e4 (its own cost units) made OSQP 8x slower for the same optimum here
     swing_apex_height: float = 0.10  # m above the higher of the two surfaces
     swing_clearance: float = 0.05  # m above step edges and platform rims
     max_com_to_ankle: float = 0.80  # m, reach upper bound (TALOS, waist upright: ~0.80-0.81 m measured by IK)
@@ -56,7 +56,7 @@ class CentroidalSettings:
     angular_momentum_rate_weight: float = 10.0  # on |k_dot / (m g)|^2 dt  (m)
     com_tracking_weight: float = 1.0  # on the horizontal CoM distance to the nominal path, m^-2 s^-1
     com_height_weight: float = 100.0  # on the CoM height error to the nominal height, m^-2 s^-1
-    osqp_tolerance: float = 1e-6  # OSQP eps_abs = eps_rel (then polished: active-set KKT solve)
+    osqp_tolerance: float = 1e-6  # OSQP eps_abs = eps_rel, then polished (active-set KKT solve: exact)
     ipopt_tolerance: float = 1e-9
 
 

@@ -13,13 +13,17 @@ and ``w = d_a - e_b``, and each square ``u^2`` is replaced by an auxiliary
 variable ``s_u`` bounded, on the trust region ``|u| <= r``, between the tangents
 of ``u^2`` at ``u = -r, 0, r`` (below) and its chord ``r^2`` (above): a convex
 (polyhedral) relaxation whose gap ``u^2 - s_u`` is at most ``r^2 / 4``. A soft
-weight on ``s_u + s_w`` (momentumopt's soft-constraint weight 1e4) pulls the
-auxiliaries onto the tangents, so at a fixed point (``u = w = 0``) the gap is
-exactly zero; the radius is ``r_i = r_0 theta^i`` (theta = 0.15, momentumopt's
+weight on ``s_u + s_w`` (``soft_constraint_weight``, in the units of J;
+momentumopt's 1e4 belongs to its own cost scaling and here only slowed OSQP down
+about eightfold for the same optimum) pulls the auxiliaries onto the tangents,
+so at a fixed point (``u = w = 0``) the gap is exactly zero; the radius is ``r_i = r_0 theta^i`` (theta = 0.15, momentumopt's
 threshold raised to the iteration number). Iterations stop after at least
 ``refinements`` refinements once the gap (in N m of angular-momentum rate) and
 the step are below tolerance. Each convex problem is a QP solved by OSQP
-(polished, warm started); its cost is the problem's J plus the soft term, and the
+(warm started) to ``osqp_tolerance`` and then polished (OSQP's active-set KKT
+solve, exact when it succeeds; with a coarser ``osqp_tolerance`` a QP whose
+polishing fails is solved again to 1e-6: an inexact iterate would leave residuals
+that the next, smaller, trust region cannot absorb); its cost is the problem's J plus the soft term, and the
 reported objective is J alone.
 """
 
@@ -37,6 +41,7 @@ from planning.centroidal_problem import CentroidalProblem
 # (lever axis a, force axis b, cross-product component, sign): (lever x F)_i = sum sign * lever_a F_b
 OSQP_RHO = 1.0  # initial ADMM step: fewer iterations than the default 0.1 on these problems (measured)
 OSQP_MAX_ITERATIONS = 200000
+FINAL_TOLERANCE = 1e-6  # OSQP eps of the re-solve when polishing failed
 CROSS_PRODUCT_TERMS = ((1, 2, 0, 1.0), (2, 1, 0, -1.0), (2, 0, 1, 1.0), (0, 2, 1, -1.0), (0, 1, 2, 1.0), (1, 0, 2, -1.0))
 
 
@@ -160,9 +165,17 @@ class TrustRegionSolver:
                 np.full(squares, radius**2),
             ])
             tic = time.perf_counter()
+            z_start, dual_start = z, dual
             z, dual, qp_iterations, polish = self._solve_qp(
-                upper_hessian, gradient, matrix, lower, upper, z, dual, iteration, radius
+                upper_hessian, gradient, matrix, lower, upper, z_start, dual_start, iteration, radius, self.tolerance
             )
+            if polish != 1 and self.tolerance > FINAL_TOLERANCE:
+                # Not polished to an exact KKT point: an inexact iterate would leave a residual that
+                # the next, smaller, trust regions cannot absorb. Solve this QP tightly instead.
+                z, dual, more, polish = self._solve_qp(
+                    upper_hessian, gradient, matrix, lower, upper, z, dual, iteration, radius, FINAL_TOLERANCE
+                )
+                qp_iterations += more
             solve_time += time.perf_counter() - tic
             inner += qp_iterations
             new_x = z[:n]
@@ -196,12 +209,12 @@ class TrustRegionSolver:
         )
 
 
-    def _solve_qp(self, upper_hessian, gradient, matrix, lower, upper, z, dual, iteration, radius):
+    def _solve_qp(self, upper_hessian, gradient, matrix, lower, upper, z, dual, iteration, radius, tolerance):
         """One convex subproblem with OSQP, warm started from the previous primal-dual pair."""
         solver = osqp.OSQP()
         solver.setup(
             upper_hessian, gradient, matrix, lower, upper,
-            eps_abs=self.tolerance, eps_rel=self.tolerance, polishing=True, polish_refine_iter=10,
+            eps_abs=tolerance, eps_rel=tolerance, polishing=True, polish_refine_iter=10,
             rho=OSQP_RHO, max_iter=OSQP_MAX_ITERATIONS, verbose=False, warm_starting=True,
         )
         if dual is not None:

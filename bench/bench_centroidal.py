@@ -1,0 +1,58 @@
+"""Centroidal planning: the trust-region convex relaxation (OSQP) against IPOPT on the same problems.
+
+For ``platforms`` and ``stairs`` the centroidal problem of the plan (zero
+angular-momentum target, the first solve of ``plan_multicontact``) is built once
+and solved ``REPEATS`` times by each solver from the same initial guess. Printed:
+median wall time (transcription + solves) and median solver time (s), their
+ratio IPOPT / relaxation (the issue's goal: >= 5), the objectives and their
+relative difference (acceptance: <= 1 %), outer and inner iterations, exact
+dynamics residuals, and the peak resident memory of the process (MB).
+"""
+
+from __future__ import annotations
+
+import resource
+import statistics
+
+from planning.contact_sequence import build_contact_sequence
+from planning.ipopt_solver import solve_with_ipopt
+from planning.multicontact_planner import build_problem
+from planning.scenario import load_scenario
+from planning.trust_region_solver import TrustRegionSolver
+from robot import load_talos
+
+SCENARIOS = ("platforms", "stairs")
+REPEATS = 3
+
+
+def main() -> None:
+    robot = load_talos()
+    for name in SCENARIOS:
+        scenario = load_scenario(name)
+        problem = build_problem(robot, scenario, build_contact_sequence(scenario))
+        relaxations = [TrustRegionSolver(problem).solve() for _ in range(REPEATS)]
+        baselines = [solve_with_ipopt(problem) for _ in range(REPEATS)]
+        print(f"{name}: {problem.interval_count} intervals, {problem.variable_count} variables", flush=True)
+        rows = []
+        for label, reports in (("relaxation (OSQP)", relaxations), ("IPOPT", baselines)):
+            wall = statistics.median(r.wall_time for r in reports)
+            solve = statistics.median(r.solve_time for r in reports)
+            last = reports[-1]
+            rows.append((wall, solve))
+            print(
+                f"  {label:18s} wall {wall:7.2f} s  solve {solve:7.2f} s  J {last.objective:.6f}  "
+                f"iterations {last.iterations} ({last.inner_iterations} inner)  "
+                f"residuals {last.residuals['linear']:.1e} N, {last.residuals['angular']:.1e} N m",
+                flush=True,
+            )
+        difference = 100.0 * (relaxations[-1].objective - baselines[-1].objective) / baselines[-1].objective
+        print(
+            f"  speed-up IPOPT/relaxation: wall {rows[1][0] / rows[0][0]:.2f}x, solve {rows[1][1] / rows[0][1]:.2f}x "
+            f"(goal >= 5x); objective difference {difference:+.3f} % (<= 1 %)",
+            flush=True,
+        )
+    print(f"peak resident memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
