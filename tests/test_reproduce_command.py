@@ -68,10 +68,16 @@ def test_reproduce_runs_every_stage_on_its_own_local_cluster_and_checks_falls(tm
     assert "| IK † | x-axis |" in path.read_text()
 
 
+@pytest.mark.skipif(
+    os.environ.get("TALOS_WBC_SKIP_REPRODUCTION") == "1",
+    reason="TALOS_WBC_SKIP_REPRODUCTION=1: the end-to-end quick campaign (13 real runs) was opted out",
+)
 def test_quick_reproduction_end_to_end_with_the_real_stages(tmp_path):
     """``talos-wbc reproduce --quick``: real references, simulator and controllers on a local Dask cluster.
 
     The CI check of issue 6: every stage runs, no run falls or stops, and the report holds every table.
+    It runs by default (CI); a developer iterating on something else may opt out explicitly with
+    ``TALOS_WBC_SKIP_REPRODUCTION=1``, which pytest reports as a skip with this reason.
     """
     lines = []
     code, path = reproduce(quick=True, runs=tmp_path / "runs", output=tmp_path / "results", report=lines.append)
