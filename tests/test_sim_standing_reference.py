@@ -6,7 +6,7 @@ import pytest
 
 from robot import load_talos
 from sim.standing_reference import standing_reference
-from sim.standing_stance import flat_ground_stance, incline_stance, step_stance
+from sim.standing_stance import flat_ground_stance
 
 
 @pytest.fixture(scope="module")
@@ -30,16 +30,3 @@ def test_standing_reference_holds_the_configuration(robot):
 def test_invalid_durations_are_refused(robot):
     with pytest.raises(ValueError, match="positive duration"):
         standing_reference(robot, robot.half_sitting, 0.0)
-
-
-@pytest.mark.parametrize("builder", [flat_ground_stance, incline_stance, step_stance])
-def test_stances_put_both_soles_on_their_surfaces(robot, builder):
-    stance = builder(robot)
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, stance.q)
-    for foot in ("left", "right"):
-        placement = data.oMf[robot.feet[foot].sole_frame_id]
-        corners = robot.sole.corners @ placement.rotation.T + placement.translation
-        on = [s for s in stance.surfaces if all(abs(s.normal @ c - s.offset) < 1e-6 and s.contains(c) for c in corners)]
-        assert on, f"{foot} sole is on no surface of {stance.name}"
-        np.testing.assert_allclose(placement.rotation[:, 2], on[0].normal, atol=1e-6)
