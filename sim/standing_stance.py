@@ -4,7 +4,9 @@
   half-sitting soles themselves are rolled by 1.7 mrad, so lowering
   half-sitting onto the ground would leave their edges 0.1 mm in and out);
 - an incline of ``angle`` rad rising along +x, both soles on it, facing uphill;
-- one foot on a step of ``height`` m, the other on the ground.
+- one foot on a step of ``height`` m, the other on the ground;
+- each foot on its own tilted platform, rolled oppositely (as the double supports of the
+  ``platforms`` scenario).
 
 All three come from the whole-body IK
 (``planning.whole_body_ik``): soles on the surfaces (hard), CoM above the
@@ -123,3 +125,20 @@ def step_stance(robot: RobotDescription, height: float = 0.10, friction: float =
     )
     poses = {"left": step.sole_pose(0.0, FEET_HALF_WIDTH, 0.0), "right": ground.sole_pose(0.0, -FEET_HALF_WIDTH, 0.0)}
     return Stance(name="step", surfaces=(ground, step), q=_stance_by_ik(robot, poses))
+
+
+def platforms_stance(
+    robot: RobotDescription,
+    left_roll_pitch: tuple[float, float] = (np.radians(10.0), np.radians(-6.0)),
+    right_roll_pitch: tuple[float, float] = (np.radians(-12.0), np.radians(8.0)),
+    friction: float = DEFAULT_FRICTION,
+) -> Stance:
+    """Each sole on a 6 cm box whose top is rolled and pitched by the given angles (rad)."""
+    size = np.array([0.30, 0.16, 0.06])
+    platforms = {
+        foot: box_surface(f"platform_{foot}", np.array([0.0, side * 0.09, 0.06]), size, roll, pitch, 0.0, friction)
+        for foot, side, (roll, pitch) in (("left", 1, left_roll_pitch), ("right", -1, right_roll_pitch))
+    }
+    poses = {foot: platforms[foot].sole_pose(0.0, side * FEET_HALF_WIDTH, 0.0) for foot, side in (("left", 1), ("right", -1))}
+    surfaces = (flat_ground(friction), platforms["left"], platforms["right"])
+    return Stance(name="platforms", surfaces=surfaces, q=_stance_by_ik(robot, poses))

@@ -10,7 +10,7 @@ from sim.closed_loop import ClosedLoopSettings, Push, run_closed_loop
 from sim.plant import PlantSettings
 from sim.run_log import load_run_log
 from sim.standing_reference import standing_reference
-from sim.standing_stance import flat_ground_stance, incline_stance, step_stance
+from sim.standing_stance import flat_ground_stance, incline_stance, platforms_stance, step_stance
 
 PERIOD = 1e-3
 PLANT_CHANNELS = {
@@ -86,8 +86,10 @@ def sole_slip(log, stance, foot):
 
 
 @pytest.mark.parametrize("mode", ["position", "torque"])
-@pytest.mark.parametrize("stance_builder", [incline_stance, step_stance], ids=["incline12", "step10cm"])
-def test_standing_on_an_incline_and_a_step_does_not_slip(robot, stance_builder, mode):
+@pytest.mark.parametrize(
+    "stance_builder", [incline_stance, step_stance, platforms_stance], ids=["incline12", "step10cm", "platforms"]
+)
+def test_standing_on_an_incline_a_step_or_tilted_platforms_does_not_slip(robot, stance_builder, mode):
     stance = stance_builder(robot)
     log = stand(robot, stance, mode, 2.0)
     assert log.status == "completed", log.metadata["message"]

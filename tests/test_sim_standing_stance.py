@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from robot import load_talos
-from sim.standing_stance import flat_ground_stance, incline_stance, step_stance
+from sim.standing_stance import flat_ground_stance, incline_stance, platforms_stance, step_stance
 
 
 @pytest.fixture(scope="module")
@@ -13,7 +13,7 @@ def robot():
     return load_talos()
 
 
-@pytest.mark.parametrize("builder", [flat_ground_stance, incline_stance, step_stance])
+@pytest.mark.parametrize("builder", [flat_ground_stance, incline_stance, step_stance, platforms_stance])
 def test_stances_put_both_soles_on_their_surfaces(robot, builder):
     stance = builder(robot)
     data = robot.model.createData()
