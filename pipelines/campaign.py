@@ -46,6 +46,10 @@ ENVIRONMENT_PACKAGES = ("pin", "exudyn", "proxsuite", "osqp", "casadi", "numpy",
 DEFAULT_WORKERS = 2
 DEFAULT_WORKER_MEMORY = "1GiB"
 PROGRESS_INTERVAL = 10.0  # s between progress lines when nothing completes
+# Dask priorities (higher first): plans, then the cheapest controllers, so that an interrupted or
+# time-boxed campaign holds as many finished runs as possible (TSID torque is ~10x faster than IK here).
+PLAN_PRIORITY = 10
+RUN_PRIORITY = {"tsid-torque": 3, "tsid-position": 2, "ik": 1}
 
 
 class CampaignError(RuntimeError):
@@ -389,7 +393,8 @@ def run_campaign(
         report(f"campaign: {len(specs)} runs; references of {', '.join(scenarios)} (planned when missing or stale)")
         # ``talos-wbc plan`` reuses a cached reference whose inputs did not change and replans a stale one.
         plans = {
-            client.submit(setup.plan, scenario, key=f"plan-{scenario}", pure=False): scenario for scenario in scenarios
+            client.submit(setup.plan, scenario, key=f"plan-{scenario}", pure=False, priority=PLAN_PRIORITY): scenario
+            for scenario in scenarios
         }
         runs: dict[Any, tuple[RunSpec, RunInputs]] = {}
         while plans or runs:
@@ -466,7 +471,7 @@ def _submit_runs(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, store
             continue
         future = client.submit(
             execute_run, spec, run, str(setup.directory), setup.simulate,
-            key=f"run-{spec.name}-{run.key[:12]}", pure=False,
+            key=f"run-{spec.name}-{run.key[:12]}", pure=False, priority=RUN_PRIORITY.get(spec.controller, 0),
         )
         submitted[future] = (spec, run)
     if specs:
