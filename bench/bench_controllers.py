@@ -9,7 +9,8 @@ Two measurements per controller:
    ZMP. No simulator, so the figures are the controller alone: median, p99 and max of set-up (pinocchio,
    task and QP assembly) and solve (proxsuite), in ms.
 2. *closed loop*: one simulated walk20 run (Exudyn plant + controller); its
-   status and real-time factor (simulated time / wall time, >= 1 is real time).
+   status and real-time factor (simulated time / wall time, >= 1 is real time);
+   TSID torque only unless ``BENCH_CONTROLLERS_CLOSED_LOOP=all``.
 
 Peak resident memory of the process (MB) at the end. Table VIII (paper, 20 cm
 walk): IK 0.5 ms average (2 ms peak); TSID position 1.2 ms (4.5 ms); TSID
@@ -18,6 +19,7 @@ torque 1.0 ms (2.8 ms).
 
 from __future__ import annotations
 
+import os
 import resource
 import time
 
@@ -83,8 +85,11 @@ def main(closed_loop: bool = True) -> None:
     if closed_loop:
         from pipelines.simulate_command import simulate
 
-        print(f"closed loop on {SCENARIO} (Exudyn plant + controller):")
-        for name in CONTROLLERS:
+        # The position schemes fall in walk20 in this plant (README, Controllers) and a falling
+        # robot slows Exudyn to minutes per run: only on request.
+        closed = CONTROLLERS if os.environ.get("BENCH_CONTROLLERS_CLOSED_LOOP") == "all" else ("tsid-torque",)
+        print(f"closed loop on {SCENARIO} (Exudyn plant + controller; BENCH_CONTROLLERS_CLOSED_LOOP=all for every controller):")
+        for name in closed:
             log = simulate(SCENARIO, name, progress=False)
             m = log.metadata
             step = (log["setup_time"] + log["solve_time"]) * 1e3
