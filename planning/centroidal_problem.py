@@ -107,10 +107,6 @@ class _Rows:
             self.count = row + 1
         return row
 
-    def new_row(self) -> int:
-        self.count += 1
-        return self.count - 1
-
     def matrix(self, column_count: int) -> sp.csr_matrix:
         if not self.rows:
             return sp.csr_matrix((self.count, column_count))

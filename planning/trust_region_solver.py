@@ -84,8 +84,9 @@ class TrustRegionSolver:
 
     # Each product p (interval k, term t) has two squares: column n + 2 p (u) and n + 2 p + 1 (w).
     def _product_maps(self):
-        """Rows (per product) of the lever component d_a, the force component e_b, and the
-        map s -> sum sign (s_u - s_w)/4 into the stacked cross product (3N)."""
+        """Per product: the rows of the lever component and of the force component (sparse maps
+        from x), the map s -> sum sign (s_u - s_w)/4 into the stacked cross product (3N), and
+        the indices of those components in the stacked lever and force vectors."""
         problem = self.problem
         lever_rows, force_rows, mix_rows, mix_cols, mix_vals = [], [], [], [], []
         for k in range(problem.interval_count):
