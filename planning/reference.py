@@ -39,8 +39,6 @@ units, and planner-specific figures.
 
 from __future__ import annotations
 
-import json
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +46,7 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from planning.npz_archive import read_archive, write_archive
 from robot import FOOT_NAMES
 
 FORMAT_VERSION = 1
@@ -174,16 +173,11 @@ class Reference:
     def save(self, path: Path | str) -> None:
         """Write the reference atomically (a temporary file renamed over the target)."""
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         self.validate(path)
         arrays = {"time": self.time, **self.channels}
         for foot in FOOT_NAMES:
             arrays[f"{foot}_contact_intervals"] = np.asarray(self.contact_intervals[foot], dtype=float).reshape(-1, 2)
-        metadata = dict(self.metadata, format_version=FORMAT_VERSION, units=UNITS)
-        arrays["metadata"] = np.array(json.dumps(metadata, sort_keys=True))
-        temporary = path.with_name(path.name + ".partial.npz")
-        np.savez_compressed(temporary, **arrays)
-        temporary.replace(path)
+        write_archive(path, arrays, dict(self.metadata, format_version=FORMAT_VERSION, units=UNITS))
 
     def validate(self, path: Path | str = "<memory>") -> None:
         """Check shapes, finiteness, quaternion norms, time grid and metadata."""
@@ -220,19 +214,7 @@ class Reference:
 def load_reference(path: Path | str, period: float | None = None) -> Reference:
     """Read and validate a reference; resample to ``period`` seconds when given."""
     path = Path(path)
-    if not path.is_file():
-        raise ReferenceError(path, "no such reference file (run `talos-wbc plan` first)")
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            arrays = {key: archive[key] for key in archive.files}
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as error:
-        raise ReferenceError(path, f"unreadable or truncated archive ({error})") from error
-    if "metadata" not in arrays:
-        raise ReferenceError(path, "missing field 'metadata'")
-    try:
-        metadata = json.loads(str(arrays.pop("metadata")))
-    except json.JSONDecodeError as error:
-        raise ReferenceError(path, f"metadata is not valid JSON ({error})") from error
+    arrays, metadata = read_archive(path, ReferenceError, "reference file (run `talos-wbc plan` first)")
     if metadata.get("format_version") != FORMAT_VERSION:
         raise ReferenceError(path, f"format version {metadata.get('format_version')} is not {FORMAT_VERSION}")
     if "time" not in arrays:

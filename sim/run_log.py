@@ -25,13 +25,13 @@ angular momentum and the controller's per-step ``setup_time`` / ``solve_time``
 
 from __future__ import annotations
 
-import json
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from planning.npz_archive import read_archive, write_archive
 
 RUN_STATUSES = ("completed", "fell", "controller_error", "integrator_failed")
 LOG_FORMAT_VERSION = 1
@@ -80,30 +80,14 @@ class RunLog:
     def save(self, path: Path | str) -> None:
         """Write atomically: a partial file renamed over the target once complete."""
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         self.validate(path)
-        metadata = dict(self.metadata, log_format_version=LOG_FORMAT_VERSION)
-        temporary = path.with_name(path.name + ".partial.npz")
-        np.savez_compressed(temporary, metadata=np.array(json.dumps(metadata, sort_keys=True)), **self.channels)
-        temporary.replace(path)
+        write_archive(path, self.channels, dict(self.metadata, log_format_version=LOG_FORMAT_VERSION))
 
 
 def load_run_log(path: Path | str) -> RunLog:
     """Read and validate a run log."""
     path = Path(path)
-    if not path.is_file():
-        raise RunLogError(path, "no such run log")
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            arrays = {key: archive[key] for key in archive.files}
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as error:
-        raise RunLogError(path, f"unreadable or truncated archive ({error})") from error
-    if "metadata" not in arrays:
-        raise RunLogError(path, "missing metadata")
-    try:
-        metadata = json.loads(str(arrays.pop("metadata")))
-    except json.JSONDecodeError as error:
-        raise RunLogError(path, f"metadata is not valid JSON ({error})") from error
+    arrays, metadata = read_archive(path, RunLogError, "run log")
     if metadata.get("log_format_version") != LOG_FORMAT_VERSION:
         raise RunLogError(path, f"log format {metadata.get('log_format_version')} is not {LOG_FORMAT_VERSION}")
     log = RunLog(channels=arrays, metadata=metadata)
