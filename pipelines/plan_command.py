@@ -110,7 +110,14 @@ def run(arguments: argparse.Namespace) -> int:
             path = (arguments.output / f"{scenario.name}.npz") if arguments.output else reference_path(scenario.name)
             started = time.perf_counter()
             _, summary, recomputed = plan_scenario(scenario, path, arguments.force)
-            print(format_summary(scenario.name, summary, recomputed, time.perf_counter() - started), flush=True)
+            seconds = time.perf_counter() - started
+            # A planner may lay its figures out itself (the centroidal one: both solvers side by side).
+            planner_module = importlib.import_module(PLANNERS[scenario.planner][0])
+            if hasattr(planner_module, "format_summary"):
+                print(format_summary(scenario.name, {}, recomputed, seconds).rstrip("; "), flush=True)
+                print(planner_module.format_summary(summary), flush=True)
+            else:
+                print(format_summary(scenario.name, summary, recomputed, seconds), flush=True)
         except (ScenarioError, ReferenceError, PlannerUnavailableError) as error:
             print(f"talos-wbc plan: {error}", file=sys.stderr)
             failures += 1

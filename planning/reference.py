@@ -141,8 +141,11 @@ class Reference:
         """Whether ``foot`` is planned in contact at ``time`` (array of bool)."""
         time = np.atleast_1d(np.asarray(time, dtype=float))
         result = np.zeros(time.shape, dtype=bool)
+        final_time = float(self.time[-1])
         for start, end in self.contact_intervals[foot]:
-            result |= (time >= start - 1e-12) & (time < end - 1e-12)
+            # A stance that lasts to the end of the plan includes its last sample.
+            closing = end >= final_time - 1e-12
+            result |= (time >= start - 1e-12) & ((time < end - 1e-12) | (closing & (time <= end + 1e-12)))
         return result
 
     def contact(self, foot: str) -> np.ndarray:

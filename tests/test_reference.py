@@ -45,6 +45,8 @@ def test_resampling_to_the_control_rate(walk20):
     # contacts are exact intervals, not interpolated flags
     start, end = walk20.contact_intervals["right"][0]
     assert fine.in_contact("right", end - 1e-4)[0] and not fine.in_contact("right", end + 1e-4)[0]
+    # both feet stand at the last sample of the plan
+    assert fine.contact("left")[-1] and fine.contact("right")[-1]
 
 
 def test_truncated_file_is_refused_naming_it(tmp_path):
