@@ -55,7 +55,9 @@ class Finding:
 
     @property
     def verdict(self) -> str:
-        return {True: "reproduced", False: "NOT reproduced", None: "undecided (missing runs)"}[self.reproduced]
+        return {True: "reproduced", False: "NOT reproduced", None: "undecided (runs missing or cut short)"}[
+            self.reproduced
+        ]
 
 
 def number(value: float | None, digits: int = 3) -> str:
@@ -315,10 +317,15 @@ def _mean_zmp_error(summary: RunSummary | None) -> float | None:
 
 
 def _values(summaries: Summaries, scenario: str, controllers, get) -> dict[str, float] | None:
+    """Each controller's number, or None when a run is missing or ended early.
+
+    Statistics of a run cut short (a fall, a controller error) cover another
+    stretch of the motion than the others': comparing them would decide nothing.
+    """
     values = {}
     for controller in controllers:
         summary = summaries.get((scenario, controller))
-        value = None if summary is None else get(summary)
+        value = None if summary is None or summary.fall.ended_early else get(summary)
         if value is None:
             return None
         values[controller] = value
@@ -444,7 +451,7 @@ def _position_ankle_finding(summaries: Summaries) -> Finding:
     for controller in ("ik", "tsid-position"):
         for scenario in TABLE_SCENARIOS:
             summary = summaries.get((scenario, controller))
-            pgm = None if summary is None else summary.passivity
+            pgm = None if summary is None or summary.fall.ended_early else summary.passivity
             if pgm is None or None in (pgm.double_support.value, pgm.single_support.value, pgm.flying_foot.value):
                 return Finding(claim, test, DASH, None)
             ss, ds, ff = pgm.single_support.value, pgm.double_support.value, pgm.flying_foot.value
@@ -459,7 +466,7 @@ def _torque_ankle_finding(summaries: Summaries) -> Finding:
     evidence, verdict = [], True
     for scenario in _scenarios_of("tsid-torque"):
         summary = summaries.get((scenario, "tsid-torque"))
-        pgm = None if summary is None else summary.passivity
+        pgm = None if summary is None or summary.fall.ended_early else summary.passivity
         if pgm is None or None in (pgm.double_support.value, pgm.flying_foot.value):
             return Finding(claim, test, DASH, None)
         evidence.append(f"{scenario} DS/FF {pgm.double_support.value:.2f}/{pgm.flying_foot.value:.2f}")

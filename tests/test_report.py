@@ -103,3 +103,5 @@ def test_a_fallen_run_is_marked_in_the_tables(tmp_path, campaign_logs):
     del summaries[("platforms", "ik")]  # a missing run does not hide a known failure
     verdicts = {item.claim: item.reproduced for item in findings(summaries)}
     assert verdicts["The three controllers walk every scenario, including the faster 20 cm walk (Section VI)"] is False
+    # A run cut short is not compared with full ones.
+    assert verdicts["TSID torque tracks the planned ZMP best on stairs (Table V)"] is None
