@@ -505,6 +505,10 @@ def zmp_figure(logs: dict[str, RunLog], scenario: str, path: Path) -> Path | Non
     for axis, name in enumerate("xy"):
         axes[axis].set_ylabel(f"ZMP {name} [m]")
         axes[axis].grid(alpha=0.3)
+        # The measured ZMP of a nearly unloaded bouncing foot is metres away: keep the plan's range in view.
+        planned = next(iter(logs.values()))["zmp_reference"][:, axis]
+        low, high = float(np.nanmin(planned)), float(np.nanmax(planned))
+        axes[axis].set_ylim(low - 0.15, high + 0.15)
     axes[0].legend(loc="upper left", fontsize=8)
     axes[-1].set_xlabel("time [s]")
     figure.suptitle(f"ZMP estimation, {paper.SCENARIO_LABELS.get(scenario, scenario)}")

@@ -81,3 +81,16 @@ def test_com_and_feet_errors_per_axis():
 def test_shape_mismatch_is_rejected():
     with pytest.raises(ValueError, match="differ in shape"):
         error_statistics(np.zeros((3, 3)), np.zeros((4, 3)))
+
+
+def test_samples_where_the_soles_carry_almost_nothing_are_left_out():
+    log = synthetic_run_log(1.0)
+    zmp = log["zmp"].copy()
+    zmp[300:310] = [40.0, -20.0, 0.0]  # a bouncing foot: a few newtons, a ZMP metres away
+    log.channels["zmp"] = zmp
+    for foot in ("left", "right"):
+        wrench = log[f"{foot}_wrench"].copy()
+        wrench[300:310, 2] = 5.0
+        log.channels[f"{foot}_wrench"] = wrench
+    error = zmp_error(log)
+    assert error.excluded_samples == 10 and error["x"].peak == 0.0

@@ -19,7 +19,10 @@ Pairs of signals:
   torque; ``against="desired"`` uses instead the controller's own desired ZMP
   ``z*`` of Eq. 3 (``desired_zmp``, position schemes only), the comparison the
   paper describes for the position schemes. Samples where either ZMP is NaN (no
-  foot loaded, or no ``z*``) are left out and counted.
+  foot loaded, or no ``z*``) are left out and counted, and so are samples where
+  the soles carry less than ``MINIMUM_LOAD_FRACTION`` of the robot's weight: the
+  ZMP is a moment divided by the normal force, and a bouncing foot's few newtons
+  put it metres away, which says nothing about balance.
 - CoM (``com`` / ``com_reference``) and the sole origins
   (``{foot}_position`` / ``{foot}_position_reference``), Table III.
 """
@@ -34,6 +37,8 @@ from pipelines.metrics.run_signals import MetricError, channel
 from sim.run_log import RunLog
 
 AXIS_NAMES = ("x", "y", "z")
+MINIMUM_LOAD_FRACTION = 0.05  # of m g: below it the measured ZMP is not defined in any useful sense
+GRAVITY = 9.81
 ZMP_COMPARISONS = {"planned": "zmp_reference", "desired": "desired_zmp"}
 TRACKED_BODIES = {
     "com": ("com", "com_reference"),
@@ -89,8 +94,11 @@ def zmp_error(log: RunLog, against: str = "planned") -> TrackingError:
     """Horizontal ZMP error (x, y) of a run against the planned or the controller's desired ZMP."""
     if against not in ZMP_COMPARISONS:
         raise ValueError(f"unknown ZMP comparison {against!r}; expected one of {tuple(ZMP_COMPARISONS)}")
-    measured = channel(log, "zmp", 3)
+    measured = channel(log, "zmp", 3).astype(float).copy()
     reference = channel(log, ZMP_COMPARISONS[against], 3)
+    if "left_wrench" in log and "right_wrench" in log and "mass" in log.metadata:
+        load = channel(log, "left_wrench", 6)[:, 2] + channel(log, "right_wrench", 6)[:, 2]
+        measured[~(load >= MINIMUM_LOAD_FRACTION * float(log.metadata["mass"]) * GRAVITY)] = np.nan
     try:
         return error_statistics(measured, reference, axes=(0, 1))
     except ValueError as error:
