@@ -38,9 +38,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog
 
+from planning.gait_schedule import GaitSchedule, Phase, build_gait_schedule
 from planning.planner_settings import CentroidalSettings
 from planning.scenario import Footstep, Scenario
-from robot import FOOT_NAMES
 
 ANKLE_HEIGHT = 0.107  # m, ankle joint (leg_*_6) above the sole origin along the sole normal (TALOS URDF)
 
@@ -54,55 +54,15 @@ class ContactSequenceError(ValueError, RuntimeError):
         super().__init__(f"{step_label}: {cause}: {detail}")
 
 
-@dataclass(frozen=True)
-class ContactPhase:
-    """One phase. ``swing_foot`` is None in double support; ``step`` is the 1-based footstep index
-    being taken (single support) or just completed (double support; 0 for the initial one)."""
-
-    start: float
-    end: float
-    stance: dict[str, Footstep]
-    step: int
-    swing_foot: str | None = None
-    swing_from: Footstep | None = None
-    swing_to: Footstep | None = None
-
-    @property
-    def duration(self) -> float:
-        return self.end - self.start
-
-    @property
-    def is_double_support(self) -> bool:
-        return self.swing_foot is None
+# The phases are the gait schedule's: one definition of phase timing serves both planners.
+ContactPhase = Phase
 
 
 @dataclass(frozen=True)
-class ContactSequence:
-    """The phases of a walk, in time order, covering [0, duration]."""
+class ContactSequence(GaitSchedule):
+    """The phases of a walk, in time order, covering [0, duration], with a label per footstep."""
 
-    phases: tuple[ContactPhase, ...]
-    step_labels: tuple[str, ...]  # label of footstep k at index k (index 0: the start stance)
-
-    @property
-    def duration(self) -> float:
-        return self.phases[-1].end
-
-    def phase_at(self, time: float) -> ContactPhase:
-        for phase in self.phases:
-            if time < phase.end - 1e-12:
-                return phase
-        return self.phases[-1]
-
-    def contact_intervals(self, foot: str) -> np.ndarray:
-        """[start, end) intervals (K, 2) during which ``foot`` stands."""
-        intervals: list[list[float]] = []
-        for phase in self.phases:
-            if foot in phase.stance:
-                if intervals and abs(intervals[-1][1] - phase.start) < 1e-12:
-                    intervals[-1][1] = phase.end
-                else:
-                    intervals.append([phase.start, phase.end])
-        return np.array(intervals, dtype=float).reshape(-1, 2)
+    step_labels: tuple[str, ...] = ()  # label of footstep k at index k (index 0: the start stance)
 
     def final_stance(self) -> dict[str, Footstep]:
         return self.phases[-1].stance
@@ -138,29 +98,8 @@ def _step_label(index: int, step: Footstep) -> str:
 def build_contact_sequence(scenario: Scenario, settings: CentroidalSettings | None = None) -> ContactSequence:
     """The phases of ``scenario``, checked for reach and friction (raises ``ContactSequenceError``)."""
     settings = settings or scenario.planner_settings
-    timing = scenario.timing
-    placement = dict(scenario.start)
     labels = ["start stance"] + [_step_label(i + 1, step) for i, step in enumerate(scenario.steps)]
-    phases = [ContactPhase(0.0, timing.initial_double_support, dict(placement), step=0)]
-    time = timing.initial_double_support
-    for index, step in enumerate(scenario.steps, start=1):
-        stance_foot = next(foot for foot in FOOT_NAMES if foot != step.foot)
-        phases.append(
-            ContactPhase(
-                time,
-                time + timing.single_support,
-                {stance_foot: placement[stance_foot]},
-                step=index,
-                swing_foot=step.foot,
-                swing_from=placement[step.foot],
-                swing_to=step,
-            )
-        )
-        time += timing.single_support
-        placement[step.foot] = step
-        duration = timing.final_double_support if index == len(scenario.steps) else timing.double_support
-        phases.append(ContactPhase(time, time + duration, dict(placement), step=index))
-        time += duration
+    phases = build_gait_schedule(scenario).phases
     sequence = ContactSequence(tuple(phases), tuple(labels))
     check_reach(sequence, settings)
     check_friction(sequence, scenario, settings)

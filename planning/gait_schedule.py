@@ -26,6 +26,7 @@ class Phase:
     start: float
     end: float
     stance: dict[str, Footstep]  # the feet on the terrain during the phase (their placements)
+    step: int = 0  # footstep being taken (single support) or just completed (double support); 0: start stance
     swing_foot: str | None = None
     swing_from: Footstep | None = None
     swing_to: Footstep | None = None
@@ -49,7 +50,7 @@ class GaitSchedule:
 
     def phase_at(self, time: float) -> Phase:
         for phase in self.phases:
-            if time < phase.end:
+            if time < phase.end - 1e-12:
                 return phase
         return self.phases[-1]
 
@@ -70,7 +71,7 @@ def build_gait_schedule(scenario: Scenario) -> GaitSchedule:
     placement = dict(scenario.start)
     phases = []
     time = 0.0
-    phases.append(Phase(time, time + timing.initial_double_support, dict(placement)))
+    phases.append(Phase(time, time + timing.initial_double_support, dict(placement), step=0))
     time += timing.initial_double_support
     for index, step in enumerate(scenario.steps):
         stance_foot = next(foot for foot in FOOT_NAMES if foot != step.foot)
@@ -79,6 +80,7 @@ def build_gait_schedule(scenario: Scenario) -> GaitSchedule:
                 time,
                 time + timing.single_support,
                 {stance_foot: placement[stance_foot]},
+                step=index + 1,
                 swing_foot=step.foot,
                 swing_from=placement[step.foot],
                 swing_to=step,
@@ -88,6 +90,6 @@ def build_gait_schedule(scenario: Scenario) -> GaitSchedule:
         placement[step.foot] = step
         last = index == len(scenario.steps) - 1
         duration = timing.final_double_support if last else timing.double_support
-        phases.append(Phase(time, time + duration, dict(placement)))
+        phases.append(Phase(time, time + duration, dict(placement), step=index + 1))
         time += duration
     return GaitSchedule(tuple(phases))
