@@ -20,12 +20,11 @@ from control.command import Command, ControlError, ControllerInfo, StepTiming
 from control.formulations.velocity_formulation import VelocityFormulation
 from control.gains import IKGains
 from control.measured_centroid import MeasuredCentroid
-from control.reference_sample import ReferenceReader
 from control.robot_evaluation import RobotEvaluation
 from control.solvers.lexicographic_cascade import LexicographicCascade
 from control.solvers.proxsuite_solver import ProxsuiteSolver
 from control.solvers.quadratic_program import QPError
-from control.stabilizer import Stabilizer
+from control.stabilizer import start_stabilizer
 from control.tasks.com_task import CoMTask
 from control.tasks.joint_limits import JointLimitBounds
 from control.tasks.orientation_task import OrientationTask
@@ -78,10 +77,7 @@ class IKController:
         self.info = ControllerInfo()
 
     def reset(self, state, reference) -> None:
-        self.reader = ReferenceReader(reference)
-        self.omega = float(reference.metadata["omega"])
-        self.stabilizer = Stabilizer(self.gains.stabilizer, self.omega, self.period)
-        self.stabilizer.reset(self.reader.sample(0))
+        self.reader, self.omega, self.stabilizer = start_stabilizer(reference, self.gains.stabilizer, self.period)
         self.q = np.array(state.q, dtype=float)
         self.v = np.zeros(self.robot.nv)
         self._settle_internal_state()

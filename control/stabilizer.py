@@ -17,7 +17,7 @@ import numpy as np
 from control.com_admittance import CoMAdmittance
 from control.dcm_controller import DCMController
 from control.gains import StabilizerGains
-from control.reference_sample import ReferenceSample
+from control.reference_sample import ReferenceReader, ReferenceSample
 
 
 class Stabilizer:
@@ -44,3 +44,12 @@ class Stabilizer:
         return self.admittance.step(
             sample.com_position, sample.com_velocity, sample.com_acceleration, zmp, self.desired_zmp
         )
+
+
+def start_stabilizer(reference, gains: StabilizerGains, period: float) -> tuple[ReferenceReader, float, Stabilizer]:
+    """The reference reader, omega and a stabiliser reset on the first sample: what both position schemes start with."""
+    reader = ReferenceReader(reference)
+    omega = float(reference.metadata["omega"])
+    stabilizer = Stabilizer(gains, omega, period)
+    stabilizer.reset(reader.sample(0))
+    return reader, omega, stabilizer

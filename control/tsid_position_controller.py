@@ -20,10 +20,9 @@ import pinocchio as pin
 from control.command import Command, ControlError, ControllerInfo, StepTiming
 from control.gains import TSIDGains, tsid_position_gains
 from control.measured_centroid import MeasuredCentroid
-from control.reference_sample import ReferenceReader
 from control.solvers.proxsuite_solver import ProxsuiteSolver
 from control.solvers.quadratic_program import QPError
-from control.stabilizer import Stabilizer
+from control.stabilizer import start_stabilizer
 from control.tsid_problem import TSIDProblem
 from robot.talos import RobotDescription, load_talos
 
@@ -44,10 +43,7 @@ class TSIDPositionController:
         self.info = ControllerInfo()
 
     def reset(self, state, reference) -> None:
-        self.reader = ReferenceReader(reference)
-        self.omega = float(reference.metadata["omega"])
-        self.stabilizer = Stabilizer(self.gains.stabilizer, self.omega, self.period)
-        self.stabilizer.reset(self.reader.sample(0))
+        self.reader, self.omega, self.stabilizer = start_stabilizer(reference, self.gains.stabilizer, self.period)
         self.q = np.array(state.q, dtype=float)
         self.v = np.zeros(self.robot.nv)
 
