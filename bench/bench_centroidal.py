@@ -1,12 +1,16 @@
-"""Centroidal planning: the trust-region convex relaxation (OSQP) against IPOPT on the same problems.
+"""Centroidal planning: the trust-region convex relaxation (PIQP; OSQP) against IPOPT on the same problems.
 
 For ``platforms`` and ``stairs`` the centroidal problem of the plan (zero
 angular-momentum target, the first solve of ``plan_multicontact``) is built once
-and solved ``REPEATS`` times by each solver from the same initial guess. Printed:
+and solved ``REPEATS`` times by the relaxation with PIQP and by IPOPT from the
+same initial guess, and once by the relaxation with OSQP (ADMM) where that takes
+seconds (``OSQP_SCENARIOS``; on ``stairs`` it takes 1-2 minutes). Printed:
 median wall time (transcription + solves) and median solver time (s), their
 ratio IPOPT / relaxation (the issue's goal: >= 5), the objectives and their
-relative difference (acceptance: <= 1 %), outer and inner iterations, exact
-dynamics residuals, and the peak resident memory of the process (MB).
+relative difference (acceptance: <= 1 %), outer (convex QPs) and inner
+iterations (ADMM / IPOPT; PIQP's are not reported through CasADi), the mean
+time of one convex QP, exact dynamics residuals, and the peak resident memory of
+the process (MB).
 """
 
 from __future__ import annotations
@@ -22,7 +26,23 @@ from planning.trust_region_solver import TrustRegionSolver
 from robot import load_talos
 
 SCENARIOS = ("platforms", "stairs")
+OSQP_SCENARIOS = ("platforms",)
 REPEATS = 3
+
+
+def _row(label: str, reports) -> tuple[float, float]:
+    wall = statistics.median(r.wall_time for r in reports)
+    solve = statistics.median(r.solve_time for r in reports)
+    last = reports[-1]
+    per_qp = f"  {solve / last.iterations:5.2f} s per QP" if last.solver.startswith("trust") else ""
+    print(
+        f"  {label:18s} wall {wall:7.2f} s  solve {solve:7.2f} s  J {last.objective:.6f}  "
+        f"iterations {last.iterations} ({last.inner_iterations} inner){per_qp}  "
+        f"residuals {last.residuals['linear']:.1e} N, {last.residuals['angular']:.1e} N m, "
+        f"friction {max(last.friction_violation.values()):.1e} N  (median of {len(reports)})",
+        flush=True,
+    )
+    return wall, solve
 
 
 def main() -> None:
@@ -33,22 +53,15 @@ def main() -> None:
         relaxations = [TrustRegionSolver(problem).solve() for _ in range(REPEATS)]
         baselines = [solve_with_ipopt(problem) for _ in range(REPEATS)]
         print(f"{name}: {problem.interval_count} intervals, {problem.variable_count} variables", flush=True)
-        rows = []
-        for label, reports in (("relaxation (OSQP)", relaxations), ("IPOPT", baselines)):
-            wall = statistics.median(r.wall_time for r in reports)
-            solve = statistics.median(r.solve_time for r in reports)
-            last = reports[-1]
-            rows.append((wall, solve))
-            print(
-                f"  {label:18s} wall {wall:7.2f} s  solve {solve:7.2f} s  J {last.objective:.6f}  "
-                f"iterations {last.iterations} ({last.inner_iterations} inner)  "
-                f"residuals {last.residuals['linear']:.1e} N, {last.residuals['angular']:.1e} N m",
-                flush=True,
-            )
+        relaxation = _row("relaxation (PIQP)", relaxations)
+        baseline = _row("IPOPT", baselines)
+        if name in OSQP_SCENARIOS:
+            admm = _row("relaxation (OSQP)", [TrustRegionSolver(problem, qp_solver="osqp").solve()])
+            print(f"  PIQP faster than OSQP: wall {admm[0] / relaxation[0]:.2f}x", flush=True)
         difference = 100.0 * (relaxations[-1].objective - baselines[-1].objective) / baselines[-1].objective
         print(
-            f"  speed-up IPOPT/relaxation: wall {rows[1][0] / rows[0][0]:.2f}x, solve {rows[1][1] / rows[0][1]:.2f}x "
-            f"(goal >= 5x); objective difference {difference:+.3f} % (<= 1 %)",
+            f"  speed-up IPOPT/relaxation (PIQP): wall {baseline[0] / relaxation[0]:.2f}x, "
+            f"solve {baseline[1] / relaxation[1]:.2f}x (goal >= 5x); objective difference {difference:+.3f} % (<= 1 %)",
             flush=True,
         )
     print(f"peak resident memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")

@@ -1,5 +1,5 @@
 """The centroidal problem solved as a sequence of convex QPs: a difference-of-squares relaxation
-of the lever-arm cross product, closed by trust regions that shrink each iteration (OSQP).
+of the lever-arm cross product, closed by trust regions that shrink each iteration.
 
 The only nonconvex term of ``planning.centroidal_problem`` is ``lever_k x F_k``.
 Around the previous iterate (``lever0``, ``F0``), with ``d = lever - lever0`` (m)
@@ -12,19 +12,33 @@ difference of convex squares, ``d_a e_b = (u^2 - w^2) / 4`` with ``u = d_a + e_b
 and ``w = d_a - e_b``, and each square ``u^2`` is replaced by an auxiliary
 variable ``s_u`` bounded, on the trust region ``|u| <= r``, between the tangents
 of ``u^2`` at ``u = -r, 0, r`` (below) and its chord ``r^2`` (above): a convex
-(polyhedral) relaxation whose gap ``u^2 - s_u`` is at most ``r^2 / 4``. A soft
-weight on ``s_u + s_w`` (``soft_constraint_weight``, in the units of J;
-momentumopt's 1e4 belongs to its own cost scaling and here only slowed OSQP down
-about eightfold for the same optimum) pulls the auxiliaries onto the tangents,
-so at a fixed point (``u = w = 0``) the gap is exactly zero; the radius is ``r_i = r_0 theta^i`` (theta = 0.15, momentumopt's
+(polyhedral) relaxation whose gap ``u^2 - s_u`` is at most ``r^2 / 4``. The
+trust region itself needs no row: ``s_u <= r^2`` and ``s_u >= 2 r |u| - r^2``
+imply ``|u| <= r``. A soft weight on ``s_u + s_w`` (``soft_constraint_weight``,
+in the units of J; momentumopt's 1e4 belongs to its own cost scaling) pulls the
+auxiliaries onto the tangents, so at a fixed point (``u = w = 0``) the gap is
+exactly zero; the radius is ``r_i = r_0 theta^i`` (theta = 0.15, momentumopt's
 threshold raised to the iteration number). Iterations stop after at least
 ``refinements`` refinements once the gap (in N m of angular-momentum rate) and
-the step are below tolerance. Each convex problem is a QP solved by OSQP
-(warm started) to ``osqp_tolerance`` and then polished (OSQP's active-set KKT
-solve, exact when it succeeds; with a coarser ``osqp_tolerance`` a QP whose
-polishing fails is solved again to 1e-6: an inexact iterate would leave residuals
-that the next, smaller, trust region cannot absorb); its cost is the problem's J plus the soft term, and the
-reported objective is J alone.
+the step are below tolerance; the reported objective is J alone.
+
+Numerics. The auxiliaries are solved for in the unit of the radius,
+``s = r^2 s_hat`` with ``0 <= s_hat <= 1``, and the tangent rows are divided by
+``r`` (``r s_hat -+ 2 u >= -r``), so that the QP keeps the same scale while the
+radius shrinks by 0.15^i (with ``s`` in m^2 the last QPs of ``stairs`` had
+bounds of 1e-13 and the solvers stalled). Rows of a single variable (unilateral
+normal forces, reach boxes) are passed as variable bounds. The constraint matrix
+has one sparsity pattern for every iteration (the linearisation changes values
+only), assembled once from triplets; each iteration only recomputes the values.
+
+Each convex problem is a QP solved by PIQP (a proximal interior-point method,
+sparse LDL^T of the condensed KKT system) through CasADi's ``conic`` interface,
+to PIQP's default tolerances (its residuals are ~1e-12). ``qp_solver="osqp"``
+solves the same QPs by OSQP (ADMM, warm started from the previous primal-dual
+pair, polished; when polishing fails a QP is solved again to 1e-6), kept as the
+second solver of the tests: on ``stairs`` it needs ~3e4 ADMM iterations for one
+refinement, PIQP about fifteen Newton steps for each QP (measured,
+bench/bench_centroidal.py).
 """
 
 from __future__ import annotations
@@ -32,6 +46,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import casadi as ca
 import numpy as np
 import osqp
 import scipy.sparse as sp
@@ -39,14 +54,22 @@ import scipy.sparse as sp
 from planning.centroidal_problem import CentroidalProblem
 
 # (lever axis a, force axis b, cross-product component, sign): (lever x F)_i = sum sign * lever_a F_b
+CROSS_PRODUCT_TERMS = ((1, 2, 0, 1.0), (2, 1, 0, -1.0), (2, 0, 1, 1.0), (0, 2, 1, -1.0), (0, 1, 2, 1.0), (1, 0, 2, -1.0))
+# (row i, column j, component c, sign): the entries of the skew matrix, [v]x_ij = sign * v_c
+SKEW_ENTRIES = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0))
+QP_SOLVERS = ("piqp", "osqp")
+PIQP_OPTIONS = {"kkt_solver": "sparse_ldlt_cond"}  # condensed KKT system: half the time of the default here (measured)
 OSQP_RHO = 1.0  # initial ADMM step: fewer iterations than the default 0.1 on these problems (measured)
 OSQP_MAX_ITERATIONS = 200000
 FINAL_TOLERANCE = 1e-6  # OSQP eps of the re-solve when polishing failed
-CROSS_PRODUCT_TERMS = ((1, 2, 0, 1.0), (2, 1, 0, -1.0), (2, 0, 1, 1.0), (0, 2, 1, -1.0), (0, 1, 2, 1.0), (1, 0, 2, -1.0))
+INFINITY = 1e30  # what both QP solvers read as an absent bound
+
+# Value classes of the constraint entries: fixed, times r, times r^2, or times a component of F0 / lever0.
+_FIXED, _RADIUS, _RADIUS_SQUARED, _FIRST_DYNAMIC = 0, 1, 2, 3
 
 
 class ConvexSolverError(RuntimeError):
-    """A convex subproblem was not solved (infeasible, or OSQP stopped early)."""
+    """A convex subproblem was not solved (infeasible, or the QP solver stopped early)."""
 
 
 @dataclass
@@ -63,14 +86,38 @@ class SolverReport:
     x: np.ndarray = field(repr=False)
     history: list[dict[str, float]] = field(default_factory=list, repr=False)
     relaxation_gap: float = 0.0  # N m, |relaxed - exact| lever-arm moment at the last iterate
-    inner_iterations: int = 0  # OSQP (ADMM) or IPOPT iterations in total
+    inner_iterations: int = 0  # OSQP (ADMM) or IPOPT iterations in total; 0 for PIQP (CasADi does not report them)
+
+
+class _FixedPattern:
+    """Sparse matrix of a fixed pattern from triplets (rows, cols, values); duplicates are summed."""
+
+    def __init__(self, rows: np.ndarray, cols: np.ndarray, shape: tuple[int, int]):
+        keys = cols.astype(np.int64) * shape[0] + rows
+        unique, self.slot = np.unique(keys, return_inverse=True)  # column-major: CSC order
+        self.shape = shape
+        self.indices = (unique % shape[0]).astype(np.int64)
+        self.indptr = np.searchsorted(unique // shape[0], np.arange(shape[1] + 1))
+        self.nnz = len(unique)
+
+    def data(self, values: np.ndarray) -> np.ndarray:
+        return np.bincount(self.slot, weights=values, minlength=self.nnz)
+
+    def matrix(self, values: np.ndarray) -> sp.csc_matrix:
+        return sp.csc_matrix((self.data(values), self.indices, self.indptr), shape=self.shape)
+
+    def sparsity(self) -> ca.Sparsity:
+        return ca.Sparsity(self.shape[0], self.shape[1], self.indptr.tolist(), self.indices.tolist())
 
 
 class TrustRegionSolver:
     """Sequential convex relaxation of a ``CentroidalProblem`` (see the module docstring)."""
 
-    def __init__(self, problem: CentroidalProblem):
+    def __init__(self, problem: CentroidalProblem, qp_solver: str = "piqp"):
+        if qp_solver not in QP_SOLVERS:
+            raise ValueError(f"unknown QP solver '{qp_solver}', expected one of {QP_SOLVERS}")
         self.problem = problem
+        self.qp_solver = qp_solver
         settings = problem.settings
         self.theta = settings.trust_region_threshold
         self.initial_radius = settings.initial_trust_region
@@ -79,50 +126,115 @@ class TrustRegionSolver:
         self.maximum_refinements = max(settings.refinements, settings.max_refinements)
         self.gap_tolerance = settings.relaxation_tolerance
         self.step_tolerance = settings.step_tolerance
-        self.tolerance = settings.osqp_tolerance
+        self.osqp_tolerance = settings.osqp_tolerance
         self.product_count = len(CROSS_PRODUCT_TERMS) * problem.interval_count
 
-    # Each product p (interval k, term t) has two squares: column n + 2 p (u) and n + 2 p + 1 (w).
-    def _product_maps(self):
-        """Per product: the rows of the lever component and of the force component (sparse maps
-        from x), the map s -> sum sign (s_u - s_w)/4 into the stacked cross product (3N), and
-        the indices of those components in the stacked lever and force vectors."""
+    # ------------------------------------------------------------------ the fixed QP layout
+    def _layout(self) -> None:
+        """Variables z = (x, s_hat); rows: dynamics and boundary equalities, the problem's
+        multi-variable inequalities, the upper tangents, the lower tangents."""
         problem = self.problem
-        lever_rows, force_rows, mix_rows, mix_cols, mix_vals = [], [], [], [], []
-        for k in range(problem.interval_count):
-            for t, (a, b, component, sign) in enumerate(CROSS_PRODUCT_TERMS):
-                p = len(CROSS_PRODUCT_TERMS) * k + t
-                lever_rows.append(3 * k + a)
-                force_rows.append(3 * k + b)
-                mix_rows += [3 * k + component] * 2
-                mix_cols += [2 * p, 2 * p + 1]
-                mix_vals += [sign / 4.0, -sign / 4.0]
-        lever = problem.lever_matrix[lever_rows]
-        force = problem.force_matrix[force_rows]
-        mix = sp.csr_matrix((mix_vals, (mix_rows, mix_cols)), shape=(3 * problem.interval_count, 2 * self.product_count))
-        return lever, force, mix, np.array(lever_rows), np.array(force_rows)
+        n, count = problem.variable_count, problem.interval_count
+        terms = len(CROSS_PRODUCT_TERMS)
+        products, squares = self.product_count, 2 * self.product_count
+        interval = np.repeat(np.arange(count), terms)
+        lever_axis, force_axis, component, sign = (np.tile([t[i] for t in CROSS_PRODUCT_TERMS], count) for i in range(4))
+        self.lever_index = 3 * interval + lever_axis  # into the stacked lever (3N)
+        self.force_index = 3 * interval + force_axis  # into the stacked force (3N)
+        lever_rows = problem.lever_matrix[self.lever_index]
+        force_rows = problem.force_matrix[self.force_index]
+        # Square j: u (j = 2p) = lever_a + F_b, w (j = 2p + 1) = lever_a - F_b, as rows of x.
+        order = np.empty(squares, dtype=int)
+        order[0::2], order[1::2] = np.arange(products), products + np.arange(products)
+        squares_of_x = sp.vstack([lever_rows + force_rows, lever_rows - force_rows]).tocsr()[order]
+        self.square_map = squares_of_x
 
+        # Single-variable inequality rows become variable bounds (intersected).
+        inequality = problem.inequality_matrix.tocsr()
+        single = np.diff(inequality.indptr) == 1
+        single_rows = np.flatnonzero(single)
+        columns = inequality.indices[inequality.indptr[single_rows]]
+        coefficients = inequality.data[inequality.indptr[single_rows]]
+        low = problem.inequality_lower[single_rows] / coefficients
+        high = problem.inequality_upper[single_rows] / coefficients
+        flipped = coefficients < 0
+        low[flipped], high[flipped] = high[flipped].copy(), low[flipped].copy()
+        self.variable_lower = np.full(n + squares, -np.inf)
+        self.variable_upper = np.full(n + squares, np.inf)
+        np.maximum.at(self.variable_lower, columns, low)
+        np.minimum.at(self.variable_upper, columns, high)
+        self.variable_lower[n:], self.variable_upper[n:] = 0.0, 1.0  # s_hat = s / r^2 in [0, 1]
+        kept = inequality[~single]
+        self.inequality_lower = problem.inequality_lower[~single]
+        self.inequality_upper = problem.inequality_upper[~single]
+
+        equality_count, kept_count = problem.equality_matrix.shape[0], kept.shape[0]
+        self.equality_count = equality_count
+        upper_tangent = equality_count + kept_count
+        lower_tangent = upper_tangent + squares
+        self.row_count = lower_tangent + squares
+        rows, cols, values, classes = [], [], [], []
+
+        def add(row, col, value, value_class):
+            rows.append(np.asarray(row, dtype=np.int64))
+            cols.append(np.asarray(col, dtype=np.int64))
+            values.append(np.broadcast_to(np.asarray(value, dtype=float), rows[-1].shape))
+            classes.append(np.broadcast_to(np.asarray(value_class, dtype=np.int64), rows[-1].shape))
+
+        def add_matrix(matrix, row_offset, column_offset, scale, value_class):
+            matrix = sp.coo_matrix(matrix)
+            add(matrix.row + row_offset, matrix.col + column_offset, scale * matrix.data, value_class)
+
+        momentum_rows = problem.momentum_rows.ravel()  # equality row of component 3k + i
+        add_matrix(problem.equality_matrix, 0, 0, 1.0, _FIXED)
+        add_matrix(kept, equality_count, 0, 1.0, _FIXED)
+        # Relaxed d x e: sign (s_u - s_w) / 4, s = r^2 s_hat.
+        product = np.arange(products)
+        stacked_component = 3 * interval + component
+        self.mix = sp.csr_matrix(  # s (squares) -> sum sign (s_u - s_w) / 4 in the stacked cross product (3N)
+            (np.concatenate([sign, -sign]) / 4.0, (np.tile(stacked_component, 2), np.concatenate([2 * product, 2 * product + 1]))),
+            shape=(3 * count, squares),
+        )
+        add_matrix(problem.bilinear_selection @ self.mix, 0, n, 1.0, _RADIUS_SQUARED)
+        # Linearised lever x F0 + lever0 x F = -[F0]x lever + [lever0]x F: entry (i, j) of each skew
+        # scales row j of the lever (force) map; its value class points at F0 (lever0) component c.
+        for i, j, c, entry_sign in SKEW_ENTRIES:
+            for matrix, first, entry in (
+                (problem.lever_matrix, _FIRST_DYNAMIC, -entry_sign),
+                (problem.force_matrix, _FIRST_DYNAMIC + 3 * count, entry_sign),
+            ):
+                block = matrix[3 * np.arange(count) + j].tocoo()  # row k <-> interval k
+                add(momentum_rows[3 * block.row + i], block.col, entry * block.data, first + 3 * block.row + c)
+        # Tangents divided by r: r s_hat - 2 u >= -r and r s_hat + 2 u >= -r, with u = G x - centre.
+        add_matrix(squares_of_x, upper_tangent, 0, -2.0, _FIXED)
+        add_matrix(squares_of_x, lower_tangent, 0, 2.0, _FIXED)
+        square = np.arange(squares)
+        add(upper_tangent + square, n + square, 1.0, _RADIUS)
+        add(lower_tangent + square, n + square, 1.0, _RADIUS)
+
+        rows, cols = np.concatenate(rows), np.concatenate(cols)
+        self.values, self.classes = np.concatenate(values), np.concatenate(classes)
+        self.pattern = _FixedPattern(rows, cols, (self.row_count, n + squares))
+        hessian, gradient, _ = problem.quadratic_cost()
+        self.hessian = sp.block_diag([hessian, sp.csc_matrix((squares, squares))], format="csc")
+        self.hessian.sort_indices()
+        self.gradient = np.concatenate([gradient, np.zeros(squares)])
+        self.upper_tangent, self.lower_tangent = upper_tangent, lower_tangent
+
+    def _constraint_values(self, radius: float, lever0: np.ndarray, force0: np.ndarray) -> np.ndarray:
+        factors = np.concatenate([[1.0, radius, radius**2], force0.ravel(), lever0.ravel()])
+        return self.values * factors[self.classes]
+
+    # ------------------------------------------------------------------ the iteration
     def solve(self, initial_x: np.ndarray | None = None) -> SolverReport:
         problem = self.problem
         start = time.perf_counter()
+        self._layout()
         n = problem.variable_count
         squares = 2 * self.product_count
-        lever_map, force_map, mix, lever_index, force_index = self._product_maps()
-        hessian, gradient, constant = problem.quadratic_cost()
-        hessian = sp.block_diag([hessian, sp.csc_matrix((squares, squares))], format="csc")
-        gradient = np.concatenate([gradient, self.soft_weight * np.ones(squares)])
-        upper_hessian = sp.triu(hessian, format="csc")
-        # Square rows: u = (lever_a - e... ) see module docstring; G_u = L_a + F_b, G_w = L_a - F_b.
-        square_matrix = sp.vstack([lever_map + force_map, lever_map - force_map]).tocsr()
-        order = np.argsort(np.concatenate([2 * np.arange(self.product_count), 2 * np.arange(self.product_count) + 1]))
-        square_matrix = square_matrix[order]  # row j <-> square column j (u, w interleaved)
-        identity = sp.identity(squares, format="csr")
-        inequality = sp.hstack([problem.inequality_matrix, sp.csr_matrix((problem.inequality_matrix.shape[0], squares))])
-        selection = problem.bilinear_selection
-
+        backend = _PiqpBackend(self) if self.qp_solver == "piqp" else _OsqpBackend(self)
         x = problem.initial_guess() if initial_x is None else np.array(initial_x, dtype=float)
         z = np.concatenate([x, np.zeros(squares)])
-        dual = None
         history = []
         solve_time = 0.0
         inner = 0
@@ -131,63 +243,35 @@ class TrustRegionSolver:
             radius = self.initial_radius * self.theta**iteration
             lever0 = problem.lever(x)  # (N, 3)
             force0 = problem.total_force(x)
-            # Linearised cross product: lever x F0 + lever0 x F - lever0 x F0 (+ relaxed d x e).
-            force_skew = sp.block_diag([_skew(f) for f in force0], format="csr")
-            lever_skew = sp.block_diag([_skew(c) for c in lever0], format="csr")
-            linear = -force_skew @ problem.lever_matrix + lever_skew @ problem.force_matrix
+            values = self._constraint_values(radius, lever0, force0)
+            # Constant of the linearisation: lever x F0 + lever0 x F - lever0 x F0, with lever = L x + offset.
             constant_part = np.cross(problem.lever_offset.reshape(-1, 3), force0).ravel() - np.cross(lever0, force0).ravel()
-            equality = sp.hstack([problem.equality_matrix + selection @ linear, selection @ mix])
-            equality_rhs = problem.equality_vector - selection @ constant_part
-            # Centre of each square's affine argument: u = G x - g.
-            centre_lever = (lever0.ravel() - problem.lever_offset)[lever_index]
-            centre_force = force0.ravel()[force_index]
+            equality_rhs = problem.equality_vector - problem.bilinear_selection @ constant_part
+            # Centre of each square's argument: u = G x - centre vanishes at the previous iterate.
             centre = np.empty(squares)
+            centre_lever = (lever0.ravel() - problem.lever_offset)[self.lever_index]
+            centre_force = force0.ravel()[self.force_index]
             centre[0::2] = centre_lever + centre_force
             centre[1::2] = centre_lever - centre_force
-            trust = sp.hstack([square_matrix, sp.csr_matrix((squares, squares))])
-            tangent_up = sp.hstack([-2.0 * radius * square_matrix, identity])  # s - 2 r u >= -r^2
-            tangent_down = sp.hstack([2.0 * radius * square_matrix, identity])  # s + 2 r u >= -r^2
-            bounds = sp.hstack([sp.csr_matrix((squares, n)), identity])
-            matrix = sp.vstack([equality, inequality, trust, tangent_up, tangent_down, bounds], format="csc")
-            lower = np.concatenate([
-                equality_rhs,
-                problem.inequality_lower,
-                centre - radius,
-                -radius**2 - 2.0 * radius * centre,
-                -radius**2 + 2.0 * radius * centre,
-                np.zeros(squares),
-            ])
-            upper = np.concatenate([
-                equality_rhs,
-                problem.inequality_upper,
-                centre + radius,
-                np.full(squares, np.inf),
-                np.full(squares, np.inf),
-                np.full(squares, radius**2),
-            ])
+            lower = np.concatenate([equality_rhs, self.inequality_lower, -radius - 2.0 * centre, -radius + 2.0 * centre])
+            upper = np.concatenate([equality_rhs, self.inequality_upper, np.full(2 * squares, np.inf)])
+            gradient = self.gradient.copy()
+            gradient[n:] = self.soft_weight * radius**2
             tic = time.perf_counter()
-            z_start, dual_start = z, dual
-            z, dual, qp_iterations, polish = self._solve_qp(
-                upper_hessian, gradient, matrix, lower, upper, z_start, dual_start, iteration, radius, self.tolerance
-            )
-            if polish != 1 and self.tolerance > FINAL_TOLERANCE:
-                # Not polished to an exact KKT point: an inexact iterate would leave a residual that
-                # the next, smaller, trust regions cannot absorb. Solve this QP tightly instead.
-                z, dual, more, polish = self._solve_qp(
-                    upper_hessian, gradient, matrix, lower, upper, z, dual, iteration, radius, FINAL_TOLERANCE
-                )
-                qp_iterations += more
+            z, qp_iterations = backend.solve(values, gradient, lower, upper, z, iteration, radius)
             solve_time += time.perf_counter() - tic
             inner += qp_iterations
             new_x = z[:n]
-            step = float(max(np.max(np.abs(problem.lever(new_x) - lever0)), np.max(np.abs(problem.total_force(new_x) - force0))))
-            relaxed = linear @ new_x + constant_part + mix @ z[n:]
-            exact = problem.exact_bilinear(new_x)
-            gap = float(np.max(np.abs(relaxed - exact))) * problem.weight
+            new_lever, new_force = problem.lever(new_x), problem.total_force(new_x)
+            step = float(max(np.max(np.abs(new_lever - lever0)), np.max(np.abs(new_force - force0))))
+            relaxed = (
+                np.cross(new_lever, force0) + np.cross(lever0, new_force) - np.cross(lever0, force0)
+            ).ravel() + radius**2 * (self.mix @ z[n:])
+            gap = float(np.max(np.abs(relaxed - np.cross(new_lever, new_force).ravel()))) * problem.weight
             x = new_x
             history.append({
                 "iteration": iteration, "radius": radius, "objective": problem.objective(x), "gap": gap,
-                "step": step, "qp_iterations": qp_iterations, "polish": polish,
+                "step": step, "qp_iterations": qp_iterations, "qp_time": time.perf_counter() - tic,
             })
             refinements = iteration
             converged = gap <= self.gap_tolerance and step <= self.step_tolerance
@@ -196,7 +280,7 @@ class TrustRegionSolver:
             iteration += 1
         total = time.perf_counter() - start
         return SolverReport(
-            solver="trust-region relaxation (OSQP)",
+            solver=f"trust-region relaxation ({self.qp_solver.upper()})",
             objective=problem.objective(x),
             residuals=problem.residuals(x),
             friction_violation=problem.friction_violation(x),
@@ -210,27 +294,82 @@ class TrustRegionSolver:
         )
 
 
-    def _solve_qp(self, upper_hessian, gradient, matrix, lower, upper, z, dual, iteration, radius, tolerance):
-        """One convex subproblem with OSQP, warm started from the previous primal-dual pair."""
-        solver = osqp.OSQP()
-        solver.setup(
-            upper_hessian, gradient, matrix, lower, upper,
-            eps_abs=tolerance, eps_rel=tolerance, polishing=True, polish_refine_iter=10,
-            rho=OSQP_RHO, max_iter=OSQP_MAX_ITERATIONS, verbose=False, warm_starting=True,
+class _PiqpBackend:
+    """The convex subproblems by PIQP through CasADi's conic interface (one sparsity for all)."""
+
+    def __init__(self, solver: TrustRegionSolver):
+        self.solver = solver
+        hessian = solver.hessian
+        self.hessian = ca.DM(ca.Sparsity(*hessian.shape, hessian.indptr.tolist(), hessian.indices.tolist()), hessian.data)
+        self.sparsity = solver.pattern.sparsity()
+        self.conic = ca.conic(
+            "trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity},
+            {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)},
         )
-        if dual is not None:
-            solver.warm_start(x=z, y=dual)
-        else:
-            solver.warm_start(x=z)
-        result = solver.solve(raise_error=False)
-        if result.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
+        self.variable_lower = np.maximum(solver.variable_lower, -INFINITY)
+        self.variable_upper = np.minimum(solver.variable_upper, INFINITY)
+
+    def solve(self, values, gradient, lower, upper, z, iteration, radius):
+        result = self.conic(
+            h=self.hessian, g=gradient, a=ca.DM(self.sparsity, self.solver.pattern.data(values)),
+            lba=np.maximum(lower, -INFINITY), uba=np.minimum(upper, INFINITY),
+            lbx=self.variable_lower, ubx=self.variable_upper,
+        )
+        stats = self.conic.stats()
+        if not stats["success"]:
             raise ConvexSolverError(
-                f"trust-region iteration {iteration}: OSQP status '{result.info.status}' "
+                f"trust-region iteration {iteration}: PIQP status '{stats['return_status']}' "
                 f"(radius {radius:.2e}); the relaxed centroidal problem has no solution"
             )
-        return np.array(result.x), np.array(result.y), result.info.iter, result.info.status_polish
+        return np.array(result["x"]).ravel(), 0
 
 
-def _skew(vector: np.ndarray) -> np.ndarray:
-    x, y, z = vector
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+class _OsqpBackend:
+    """The same subproblems by OSQP: bounds as rows, set up once, matrix values updated, warm started."""
+
+    def __init__(self, solver: TrustRegionSolver):
+        self.solver = solver
+        self.bounded = np.flatnonzero(np.isfinite(solver.variable_lower) | np.isfinite(solver.variable_upper))
+        self.osqp = None
+        self.dual = None
+
+    def _stack(self, values):
+        matrix = self.solver.pattern.matrix(values)
+        identity = sp.csc_matrix(
+            (np.ones(len(self.bounded)), (np.arange(len(self.bounded)), self.bounded)), shape=(len(self.bounded), matrix.shape[1])
+        )
+        stacked = sp.vstack([matrix, identity], format="csc")
+        stacked.sort_indices()
+        return stacked
+
+    def solve(self, values, gradient, lower, upper, z, iteration, radius):
+        solver = self.solver
+        lower = np.concatenate([lower, solver.variable_lower[self.bounded]])
+        upper = np.concatenate([upper, solver.variable_upper[self.bounded]])
+        matrix = self._stack(values)
+        if self.osqp is None:
+            self.osqp = osqp.OSQP()
+            self.osqp.setup(
+                sp.triu(solver.hessian, format="csc"), gradient, matrix, lower, upper,
+                eps_abs=solver.osqp_tolerance, eps_rel=solver.osqp_tolerance, polishing=True, polish_refine_iter=10,
+                rho=OSQP_RHO, max_iter=OSQP_MAX_ITERATIONS, verbose=False, warm_starting=True,
+            )
+        else:
+            self.osqp.update(q=gradient, l=lower, u=upper, Ax=matrix.data)
+        iterations = 0
+        for tolerance in (solver.osqp_tolerance, FINAL_TOLERANCE):
+            self.osqp.update_settings(eps_abs=tolerance, eps_rel=tolerance)
+            self.osqp.warm_start(x=z, y=self.dual) if self.dual is not None else self.osqp.warm_start(x=z)
+            result = self.osqp.solve(raise_error=False)
+            if result.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
+                raise ConvexSolverError(
+                    f"trust-region iteration {iteration}: OSQP status '{result.info.status}' "
+                    f"(radius {radius:.2e}); the relaxed centroidal problem has no solution"
+                )
+            iterations += result.info.iter
+            z, self.dual = np.array(result.x), np.array(result.y)
+            # Not polished to an exact KKT point: an inexact iterate would leave a residual that the
+            # next, smaller, trust regions cannot absorb. Solve this QP tightly instead.
+            if result.info.status_polish == 1 or tolerance <= FINAL_TOLERANCE:
+                break
+        return z, iterations

@@ -1,4 +1,5 @@
-"""Trust-region convex relaxation: closed-form static optimum, zero gap at convergence, agreement with IPOPT."""
+"""Trust-region convex relaxation: closed-form static optimum, zero gap at convergence, agreement with IPOPT
+and between its two QP solvers (PIQP, OSQP)."""
 
 from __future__ import annotations
 
@@ -40,6 +41,9 @@ def test_relaxation_gap_vanishes_at_convergence(step_solution):
     radii = [entry["radius"] for entry in history]
     np.testing.assert_allclose(radii, problem.settings.initial_trust_region * 0.15 ** np.arange(len(radii)))
     # The first convex solve carries a real gap; the last one none (bounded by the envelope, r^2/16 m g per product).
+    # The trust region has no row of its own: the envelopes bound every square argument by r, so no
+    # lever or force component moves by more than r in one iteration.
+    assert all(entry["step"] <= entry["radius"] * (1.0 + 1e-9) for entry in history)
     assert history[0]["gap"] > 1e-3
     assert history[-1]["gap"] < 1e-8
     assert history[-1]["gap"] <= problem.weight * radii[-1] ** 2 / 8.0
@@ -72,3 +76,19 @@ def test_cross_product_terms_rebuild_the_cross_product():
     for a, b, component, sign in CROSS_PRODUCT_TERMS:
         rebuilt[component] += sign * lever[a] * force[b]
     np.testing.assert_allclose(rebuilt, np.cross(lever, force), atol=1e-15)
+
+
+def test_piqp_and_osqp_solve_the_same_sequence(step_solution):
+    problem, report, _ = step_solution
+    other = TrustRegionSolver(problem, qp_solver="osqp").solve()
+    assert report.solver.endswith("(PIQP)") and other.solver.endswith("(OSQP)")
+    assert other.iterations == report.iterations and other.inner_iterations > 0
+    assert other.objective == pytest.approx(report.objective, rel=1e-7)
+    assert np.max(np.abs(other.x - report.x)) < 1e-5
+    for mine, theirs in zip(report.history, other.history):
+        assert theirs["step"] == pytest.approx(mine["step"], rel=1e-3, abs=1e-7)
+
+
+def test_unknown_qp_solver_is_refused():
+    with pytest.raises(ValueError, match="unknown QP solver 'gurobi'"):
+        TrustRegionSolver(static_double_support_problem(), qp_solver="gurobi")
