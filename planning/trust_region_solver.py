@@ -22,11 +22,12 @@ threshold raised to the iteration number). Iterations stop after at least
 ``refinements`` refinements once the gap (in N m of angular-momentum rate) and
 the step are below tolerance; the reported objective is J alone.
 
-Numerics. The auxiliaries are solved for in the unit of the radius,
-``s = r^2 s_hat`` with ``0 <= s_hat <= 1``, and the tangent rows are divided by
-``r`` (``r s_hat -+ 2 u >= -r``), so that the QP keeps the same scale while the
-radius shrinks by 0.15^i (with ``s`` in m^2 the last QPs of ``stairs`` had
-bounds of 1e-13 and the solvers stalled). Rows of a single variable (unilateral
+Numerics. The auxiliaries are solved for in units of the radius,
+``s = r s_r`` with ``0 <= s_r <= r``, and the tangent rows are divided by ``r``
+(``s_r -+ 2 u >= -r``), so that their coefficients stay of order one while the
+radius shrinks by 0.15^i: with ``s`` itself (bounds r^2, down to 1e-13) the last
+QPs of ``stairs`` stalled, and with ``s / r^2`` (entries r^2 / 4 in the dynamics)
+one of them took 46 interior-point steps instead of 19 (measured). Rows of a single variable (unilateral
 normal forces, reach boxes) are passed as variable bounds. The constraint matrix
 has one sparsity pattern for every iteration (the linearisation changes values
 only), assembled once from triplets; each iteration only recomputes the values.
@@ -37,7 +38,7 @@ to PIQP's default tolerances (its residuals are ~1e-12). ``qp_solver="osqp"``
 solves the same QPs by OSQP (ADMM, warm started from the previous primal-dual
 pair, polished; when polishing fails a QP is solved again to 1e-6), kept as the
 second solver of the tests: on ``stairs`` it needs ~3e4 ADMM iterations for one
-refinement, PIQP about fifteen Newton steps for each QP (measured,
+refinement, PIQP 9 to 15 interior-point steps for each QP (measured,
 bench/bench_centroidal.py).
 """
 
@@ -58,14 +59,17 @@ CROSS_PRODUCT_TERMS = ((1, 2, 0, 1.0), (2, 1, 0, -1.0), (2, 0, 1, 1.0), (0, 2, 1
 # (row i, column j, component c, sign): the entries of the skew matrix, [v]x_ij = sign * v_c
 SKEW_ENTRIES = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0), (2, 0, 1, -1.0), (2, 1, 0, 1.0))
 QP_SOLVERS = ("piqp", "osqp")
-PIQP_OPTIONS = {"kkt_solver": "sparse_ldlt_cond"}  # condensed KKT system: half the time of the default here (measured)
+PIQP_OPTIONS = {  # measured on platforms and stairs against the defaults:
+    "kkt_solver": "sparse_ldlt_cond",  # the condensed KKT system: half the time of the default "sparse_ldlt"
+    "preconditioner_iter": 2,  # 2 Ruiz equilibration passes instead of 10: 8 % less time, the same objectives to 1e-8
+}
 OSQP_RHO = 1.0  # initial ADMM step: fewer iterations than the default 0.1 on these problems (measured)
 OSQP_MAX_ITERATIONS = 200000
 FINAL_TOLERANCE = 1e-6  # OSQP eps of the re-solve when polishing failed
 INFINITY = 1e30  # what both QP solvers read as an absent bound
 
-# Value classes of the constraint entries: fixed, times r, times r^2, or times a component of F0 / lever0.
-_FIXED, _RADIUS, _RADIUS_SQUARED, _FIRST_DYNAMIC = 0, 1, 2, 3
+# Value classes of the constraint entries: fixed, times r, or times a component of F0 / lever0.
+_FIXED, _RADIUS, _FIRST_DYNAMIC = 0, 1, 2
 
 
 class ConvexSolverError(RuntimeError):
@@ -131,7 +135,7 @@ class TrustRegionSolver:
 
     # ------------------------------------------------------------------ the fixed QP layout
     def _layout(self) -> None:
-        """Variables z = (x, s_hat); rows: dynamics and boundary equalities, the problem's
+        """Variables z = (x, s_r); rows: dynamics and boundary equalities, the problem's
         multi-variable inequalities, the upper tangents, the lower tangents."""
         problem = self.problem
         n, count = problem.variable_count, problem.interval_count
@@ -163,7 +167,7 @@ class TrustRegionSolver:
         self.variable_upper = np.full(n + squares, np.inf)
         np.maximum.at(self.variable_lower, columns, low)
         np.minimum.at(self.variable_upper, columns, high)
-        self.variable_lower[n:], self.variable_upper[n:] = 0.0, 1.0  # s_hat = s / r^2 in [0, 1]
+        self.variable_lower[n:] = 0.0  # s_r = s / r in [0, r]: the upper bound is set per iteration
         kept = inequality[~single]
         self.inequality_lower = problem.inequality_lower[~single]
         self.inequality_upper = problem.inequality_upper[~single]
@@ -188,14 +192,14 @@ class TrustRegionSolver:
         momentum_rows = problem.momentum_rows.ravel()  # equality row of component 3k + i
         add_matrix(problem.equality_matrix, 0, 0, 1.0, _FIXED)
         add_matrix(kept, equality_count, 0, 1.0, _FIXED)
-        # Relaxed d x e: sign (s_u - s_w) / 4, s = r^2 s_hat.
+        # Relaxed d x e: sign (s_u - s_w) / 4, s = r s_r.
         product = np.arange(products)
         stacked_component = 3 * interval + component
         self.mix = sp.csr_matrix(  # s (squares) -> sum sign (s_u - s_w) / 4 in the stacked cross product (3N)
             (np.concatenate([sign, -sign]) / 4.0, (np.tile(stacked_component, 2), np.concatenate([2 * product, 2 * product + 1]))),
             shape=(3 * count, squares),
         )
-        add_matrix(problem.bilinear_selection @ self.mix, 0, n, 1.0, _RADIUS_SQUARED)
+        add_matrix(problem.bilinear_selection @ self.mix, 0, n, 1.0, _RADIUS)
         # Linearised lever x F0 + lever0 x F = -[F0]x lever + [lever0]x F: entry (i, j) of each skew
         # scales row j of the lever (force) map; its value class points at F0 (lever0) component c.
         for i, j, c, entry_sign in SKEW_ENTRIES:
@@ -205,12 +209,12 @@ class TrustRegionSolver:
             ):
                 block = matrix[3 * np.arange(count) + j].tocoo()  # row k <-> interval k
                 add(momentum_rows[3 * block.row + i], block.col, entry * block.data, first + 3 * block.row + c)
-        # Tangents divided by r: r s_hat - 2 u >= -r and r s_hat + 2 u >= -r, with u = G x - centre.
+        # Tangents divided by r: s_r - 2 u >= -r and s_r + 2 u >= -r, with u = G x - centre.
         add_matrix(squares_of_x, upper_tangent, 0, -2.0, _FIXED)
         add_matrix(squares_of_x, lower_tangent, 0, 2.0, _FIXED)
         square = np.arange(squares)
-        add(upper_tangent + square, n + square, 1.0, _RADIUS)
-        add(lower_tangent + square, n + square, 1.0, _RADIUS)
+        add(upper_tangent + square, n + square, 1.0, _FIXED)
+        add(lower_tangent + square, n + square, 1.0, _FIXED)
 
         rows, cols = np.concatenate(rows), np.concatenate(cols)
         self.values, self.classes = np.concatenate(values), np.concatenate(classes)
@@ -222,7 +226,7 @@ class TrustRegionSolver:
         self.upper_tangent, self.lower_tangent = upper_tangent, lower_tangent
 
     def _constraint_values(self, radius: float, lever0: np.ndarray, force0: np.ndarray) -> np.ndarray:
-        factors = np.concatenate([[1.0, radius, radius**2], force0.ravel(), lever0.ravel()])
+        factors = np.concatenate([[1.0, radius], force0.ravel(), lever0.ravel()])
         return self.values * factors[self.classes]
 
     # ------------------------------------------------------------------ the iteration
@@ -256,9 +260,13 @@ class TrustRegionSolver:
             lower = np.concatenate([equality_rhs, self.inequality_lower, -radius - 2.0 * centre, -radius + 2.0 * centre])
             upper = np.concatenate([equality_rhs, self.inequality_upper, np.full(2 * squares, np.inf)])
             gradient = self.gradient.copy()
-            gradient[n:] = self.soft_weight * radius**2
+            gradient[n:] = self.soft_weight * radius
+            variable_upper = self.variable_upper.copy()
+            variable_upper[n:] = radius
             tic = time.perf_counter()
-            z, qp_iterations = backend.solve(values, gradient, lower, upper, z, iteration, radius)
+            z, qp_iterations = backend.solve(
+                values, gradient, lower, upper, self.variable_lower, variable_upper, z, iteration, radius
+            )
             solve_time += time.perf_counter() - tic
             inner += qp_iterations
             new_x = z[:n]
@@ -266,7 +274,7 @@ class TrustRegionSolver:
             step = float(max(np.max(np.abs(new_lever - lever0)), np.max(np.abs(new_force - force0))))
             relaxed = (
                 np.cross(new_lever, force0) + np.cross(lever0, new_force) - np.cross(lever0, force0)
-            ).ravel() + radius**2 * (self.mix @ z[n:])
+            ).ravel() + radius * (self.mix @ z[n:])
             gap = float(np.max(np.abs(relaxed - np.cross(new_lever, new_force).ravel()))) * problem.weight
             x = new_x
             history.append({
@@ -306,14 +314,12 @@ class _PiqpBackend:
             "trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity},
             {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)},
         )
-        self.variable_lower = np.maximum(solver.variable_lower, -INFINITY)
-        self.variable_upper = np.minimum(solver.variable_upper, INFINITY)
 
-    def solve(self, values, gradient, lower, upper, z, iteration, radius):
+    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius):
         result = self.conic(
             h=self.hessian, g=gradient, a=ca.DM(self.sparsity, self.solver.pattern.data(values)),
             lba=np.maximum(lower, -INFINITY), uba=np.minimum(upper, INFINITY),
-            lbx=self.variable_lower, ubx=self.variable_upper,
+            lbx=np.maximum(variable_lower, -INFINITY), ubx=np.minimum(variable_upper, INFINITY),
         )
         stats = self.conic.stats()
         if not stats["success"]:
@@ -342,10 +348,10 @@ class _OsqpBackend:
         stacked.sort_indices()
         return stacked
 
-    def solve(self, values, gradient, lower, upper, z, iteration, radius):
+    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius):
         solver = self.solver
-        lower = np.concatenate([lower, solver.variable_lower[self.bounded]])
-        upper = np.concatenate([upper, solver.variable_upper[self.bounded]])
+        lower = np.concatenate([lower, variable_lower[self.bounded]])
+        upper = np.concatenate([upper, variable_upper[self.bounded]])
         matrix = self._stack(values)
         if self.osqp is None:
             self.osqp = osqp.OSQP()

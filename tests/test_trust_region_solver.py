@@ -10,7 +10,8 @@ from multicontact_fixtures import one_step_onto_block, static_double_support_pro
 from planning.contact_sequence import build_contact_sequence
 from planning.ipopt_solver import solve_with_ipopt
 from planning.multicontact_planner import build_problem
-from planning.trust_region_solver import CROSS_PRODUCT_TERMS, TrustRegionSolver
+from planning.centroidal_problem import skew
+from planning.trust_region_solver import CROSS_PRODUCT_TERMS, SKEW_ENTRIES, TrustRegionSolver
 from robot import load_talos
 
 
@@ -76,6 +77,14 @@ def test_cross_product_terms_rebuild_the_cross_product():
     for a, b, component, sign in CROSS_PRODUCT_TERMS:
         rebuilt[component] += sign * lever[a] * force[b]
     np.testing.assert_allclose(rebuilt, np.cross(lever, force), atol=1e-15)
+
+
+def test_skew_entries_rebuild_the_skew_matrix():
+    vector = np.random.default_rng(2).standard_normal(3)
+    rebuilt = np.zeros((3, 3))
+    for i, j, component, sign in SKEW_ENTRIES:
+        rebuilt[i, j] = sign * vector[component]
+    np.testing.assert_array_equal(rebuilt, skew(vector))
 
 
 def test_piqp_and_osqp_solve_the_same_sequence(step_solution):
