@@ -27,10 +27,11 @@ Numerics. The auxiliaries are solved for in units of the radius,
 (``s_r -+ 2 u >= -r``), so that their coefficients stay of order one while the
 radius shrinks by 0.15^i: with ``s`` itself (bounds r^2, down to 1e-13) the last
 QPs of ``stairs`` stalled, and with ``s / r^2`` (entries r^2 / 4 in the dynamics)
-one of them took 46 interior-point steps instead of 19 (measured). Rows of a single variable (unilateral
-normal forces, reach boxes) are passed as variable bounds. The constraint matrix
-has one sparsity pattern for every iteration (the linearisation changes values
-only), assembled once from triplets; each iteration only recomputes the values.
+one of them took 46 interior-point steps instead of 19 (measured). Rows of a
+single variable (unilateral normal forces, reach boxes) are passed as variable
+bounds. The constraint matrix has one sparsity pattern for every iteration (the
+linearisation changes values only), assembled once from triplets; each iteration
+only recomputes the values.
 
 Each convex problem is a QP solved by PIQP (a proximal interior-point method,
 sparse LDL^T of the condensed KKT system) through CasADi's ``conic`` interface,
@@ -147,11 +148,11 @@ class TrustRegionSolver:
         self.force_index = 3 * interval + force_axis  # into the stacked force (3N)
         lever_rows = problem.lever_matrix[self.lever_index]
         force_rows = problem.force_matrix[self.force_index]
-        # Square j: u (j = 2p) = lever_a + F_b, w (j = 2p + 1) = lever_a - F_b, as rows of x.
+        # Square j of product p: u (j = 2p) = lever_a + F_b, w (j = 2p + 1) = lever_a - F_b, as rows
+        # of x (minus their value at the previous iterate, the centre, they are d_a + e_b and d_a - e_b).
         order = np.empty(squares, dtype=int)
         order[0::2], order[1::2] = np.arange(products), products + np.arange(products)
         squares_of_x = sp.vstack([lever_rows + force_rows, lever_rows - force_rows]).tocsr()[order]
-        self.square_map = squares_of_x
 
         # Single-variable inequality rows become variable bounds (intersected).
         inequality = problem.inequality_matrix.tocsr()
@@ -173,7 +174,6 @@ class TrustRegionSolver:
         self.inequality_upper = problem.inequality_upper[~single]
 
         equality_count, kept_count = problem.equality_matrix.shape[0], kept.shape[0]
-        self.equality_count = equality_count
         upper_tangent = equality_count + kept_count
         lower_tangent = upper_tangent + squares
         self.row_count = lower_tangent + squares
@@ -223,7 +223,6 @@ class TrustRegionSolver:
         self.hessian = sp.block_diag([hessian, sp.csc_matrix((squares, squares))], format="csc")
         self.hessian.sort_indices()
         self.gradient = np.concatenate([gradient, np.zeros(squares)])
-        self.upper_tangent, self.lower_tangent = upper_tangent, lower_tangent
 
     def _constraint_values(self, radius: float, lever0: np.ndarray, force0: np.ndarray) -> np.ndarray:
         factors = np.concatenate([[1.0, radius], force0.ravel(), lever0.ravel()])
