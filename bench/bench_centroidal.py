@@ -3,10 +3,9 @@
 For ``platforms`` and ``stairs`` the centroidal problem of the plan (zero
 angular-momentum target, the first solve of ``plan_multicontact``) is built once
 and solved ``REPEATS`` times by the relaxation with PIQP and by IPOPT from the
-same initial guess, and once by the relaxation with OSQP (ADMM) where that takes
-seconds (``OSQP_SCENARIOS``; on ``stairs`` it takes 1-2 minutes). Printed:
-median wall time (transcription + solves) and median solver time (s), their
-ratio IPOPT / relaxation (the issue's goal: >= 5), the objectives and their
+same initial guess, and once by the relaxation with OSQP (ADMM) for comparison
+(15 s on ``stairs``). Printed: median wall time (transcription + solves) and
+median solver time (s), their ratio IPOPT / relaxation (the issue's goal: >= 5), the objectives and their
 relative difference (acceptance: <= 1 %), outer (convex QPs) and inner
 iterations (ADMM / IPOPT; PIQP's are not reported through CasADi), the mean
 time of one convex QP, exact dynamics residuals, and the peak resident memory of
@@ -26,7 +25,6 @@ from planning.trust_region_solver import TrustRegionSolver
 from robot import load_talos
 
 SCENARIOS = ("platforms", "stairs")
-OSQP_SCENARIOS = ("platforms",)
 REPEATS = 3
 
 
@@ -55,9 +53,8 @@ def main() -> None:
         print(f"{name}: {problem.interval_count} intervals, {problem.variable_count} variables", flush=True)
         relaxation = _row("relaxation (PIQP)", relaxations)
         baseline = _row("IPOPT", baselines)
-        if name in OSQP_SCENARIOS:
-            admm = _row("relaxation (OSQP)", [TrustRegionSolver(problem, qp_solver="osqp").solve()])
-            print(f"  PIQP faster than OSQP: wall {admm[0] / relaxation[0]:.2f}x", flush=True)
+        admm = _row("relaxation (OSQP)", [TrustRegionSolver(problem, qp_solver="osqp").solve()])
+        print(f"  PIQP faster than OSQP: wall {admm[0] / relaxation[0]:.2f}x", flush=True)
         difference = 100.0 * (relaxations[-1].objective - baselines[-1].objective) / baselines[-1].objective
         print(
             f"  speed-up IPOPT/relaxation (PIQP): wall {baseline[0] / relaxation[0]:.2f}x, "

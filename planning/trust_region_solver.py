@@ -38,9 +38,10 @@ sparse LDL^T of the condensed KKT system) through CasADi's ``conic`` interface,
 to PIQP's default tolerances (its residuals are ~1e-12). ``qp_solver="osqp"``
 solves the same QPs by OSQP (ADMM, warm started from the previous primal-dual
 pair, polished; when polishing fails a QP is solved again to 1e-6), kept as the
-second solver of the tests: on ``stairs`` it needs ~3e4 ADMM iterations for one
-refinement, PIQP 9 to 15 interior-point steps for each QP (measured,
-bench/bench_centroidal.py).
+second solver of the tests. On ``stairs`` (eight QPs) OSQP needs 6500 ADMM
+iterations, 15 s (4e4 and 90 s with ``s`` in m^2 and a new set-up per QP), PIQP
+14 to 19 interior-point steps per QP, 3 s; on ``platforms`` (four QPs) 1200 ADMM
+iterations, 1.9 s, against 9 steps per QP, 0.7 s (measured, bench/bench_centroidal.py).
 """
 
 from __future__ import annotations
