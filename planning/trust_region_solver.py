@@ -144,7 +144,9 @@ class TrustRegionSolver:
         terms = len(CROSS_PRODUCT_TERMS)
         products, squares = self.product_count, 2 * self.product_count
         interval = np.repeat(np.arange(count), terms)
-        lever_axis, force_axis, component, sign = (np.tile([t[i] for t in CROSS_PRODUCT_TERMS], count) for i in range(4))
+        lever_axis, force_axis, component, sign = (
+            np.tile([term[i] for term in CROSS_PRODUCT_TERMS], count) for i in range(4)
+        )
         self.lever_index = 3 * interval + lever_axis  # into the stacked lever (3N)
         self.force_index = 3 * interval + force_axis  # into the stacked force (3N)
         lever_rows = problem.lever_matrix[self.lever_index]
@@ -196,9 +198,10 @@ class TrustRegionSolver:
         # Relaxed d x e: sign (s_u - s_w) / 4, s = r s_r.
         product = np.arange(products)
         stacked_component = 3 * interval + component
+        mix_rows = np.tile(stacked_component, 2)
+        mix_columns = np.concatenate([2 * product, 2 * product + 1])
         self.mix = sp.csr_matrix(  # s (squares) -> sum sign (s_u - s_w) / 4 in the stacked cross product (3N)
-            (np.concatenate([sign, -sign]) / 4.0, (np.tile(stacked_component, 2), np.concatenate([2 * product, 2 * product + 1]))),
-            shape=(3 * count, squares),
+            (np.concatenate([sign, -sign]) / 4.0, (mix_rows, mix_columns)), shape=(3 * count, squares)
         )
         add_matrix(problem.bilinear_selection @ self.mix, 0, n, 1.0, _RADIUS)
         # Linearised lever x F0 + lever0 x F = -[F0]x lever + [lever0]x F: entry (i, j) of each skew
@@ -249,7 +252,8 @@ class TrustRegionSolver:
             force0 = problem.total_force(x)
             values = self._constraint_values(radius, lever0, force0)
             # Constant of the linearisation: lever x F0 + lever0 x F - lever0 x F0, with lever = L x + offset.
-            constant_part = np.cross(problem.lever_offset.reshape(-1, 3), force0).ravel() - np.cross(lever0, force0).ravel()
+            offset = problem.lever_offset.reshape(-1, 3)
+            constant_part = (np.cross(offset, force0) - np.cross(lever0, force0)).ravel()
             equality_rhs = problem.equality_vector - problem.bilinear_selection @ constant_part
             # Centre of each square's argument: u = G x - centre vanishes at the previous iterate.
             centre = np.empty(squares)
@@ -257,7 +261,9 @@ class TrustRegionSolver:
             centre_force = force0.ravel()[self.force_index]
             centre[0::2] = centre_lever + centre_force
             centre[1::2] = centre_lever - centre_force
-            lower = np.concatenate([equality_rhs, self.inequality_lower, -radius - 2.0 * centre, -radius + 2.0 * centre])
+            lower = np.concatenate(
+                [equality_rhs, self.inequality_lower, -radius - 2.0 * centre, -radius + 2.0 * centre]
+            )
             upper = np.concatenate([equality_rhs, self.inequality_upper, np.full(2 * squares, np.inf)])
             gradient = self.gradient.copy()
             gradient[n:] = self.soft_weight * radius
@@ -308,7 +314,8 @@ class _PiqpBackend:
     def __init__(self, solver: TrustRegionSolver):
         self.solver = solver
         hessian = solver.hessian
-        self.hessian = ca.DM(ca.Sparsity(*hessian.shape, hessian.indptr.tolist(), hessian.indices.tolist()), hessian.data)
+        sparsity = ca.Sparsity(*hessian.shape, hessian.indptr.tolist(), hessian.indices.tolist())
+        self.hessian = ca.DM(sparsity, hessian.data)
         self.sparsity = solver.pattern.sparsity()
         self.conic = ca.conic(
             "trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity},
@@ -341,11 +348,12 @@ class _OsqpBackend:
 
     def _stack(self, values):
         matrix = self.solver.pattern.matrix(values)
-        identity = sp.csc_matrix(
-            (np.ones(len(self.bounded)), (np.arange(len(self.bounded)), self.bounded)), shape=(len(self.bounded), matrix.shape[1])
-        )
+        count = len(self.bounded)
+        identity = sp.csc_matrix((np.ones(count), (np.arange(count), self.bounded)), shape=(count, matrix.shape[1]))
         stacked = sp.vstack([matrix, identity], format="csc")
         stacked.sort_indices()
+        if stacked.nnz != self.solver.pattern.nnz + count:  # OSQP updates values in place: one pattern
+            raise ConvexSolverError("the OSQP constraint matrix lost entries of its fixed pattern")
         return stacked
 
     def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius):
@@ -365,7 +373,10 @@ class _OsqpBackend:
         iterations = 0
         for tolerance in (solver.osqp_tolerance, FINAL_TOLERANCE):
             self.osqp.update_settings(eps_abs=tolerance, eps_rel=tolerance)
-            self.osqp.warm_start(x=z, y=self.dual) if self.dual is not None else self.osqp.warm_start(x=z)
+            if self.dual is None:
+                self.osqp.warm_start(x=z)
+            else:
+                self.osqp.warm_start(x=z, y=self.dual)
             result = self.osqp.solve(raise_error=False)
             if result.info.status_val != osqp.SolverStatus.OSQP_SOLVED:
                 raise ConvexSolverError(
