@@ -56,7 +56,7 @@ class CentroidalSettings:
     angular_momentum_rate_weight: float = 10.0  # on |k_dot / (m g)|^2 dt  (m)
     com_tracking_weight: float = 1.0  # on the horizontal CoM distance to the nominal path, m^-2 s^-1
     com_height_weight: float = 100.0  # on the CoM height error to the nominal height, m^-2 s^-1
-    osqp_tolerance: float = 1e-6  # OSQP eps_abs = eps_rel, then polished (active-set KKT solve: exact)
+    osqp_tolerance: float = 1e-6  # eps_abs = eps_rel of TrustRegionSolver(qp_solver="osqp"), then polished; the default PIQP runs to its own 1e-8
     ipopt_tolerance: float = 1e-9
 
 
