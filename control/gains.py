@@ -40,6 +40,7 @@ class StabilizerGains:
     admittance: float = 15.0  # K_p,adm
     integral_leak_rate: float = 0.2  # 1/s, leaky integrator of the DCM error (TALOS)
     measurement_cutoff: float = 20.0  # Hz, first-order low-pass on the measured ZMP and DCM
+    foot_damping: float = 0.005  # rad / (N m s), ankle admittance of control.foot_damping (not in Table I)
 
 
 @dataclass(frozen=True)

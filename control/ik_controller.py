@@ -77,7 +77,9 @@ class IKController:
         self.info = ControllerInfo()
 
     def reset(self, state, reference) -> None:
-        self.reader, self.omega, self.stabilizer = start_stabilizer(reference, self.gains.stabilizer, self.period)
+        self.reader, self.omega, self.stabilizer = start_stabilizer(
+            reference, self.gains.stabilizer, self.period, self.robot.sole
+        )
         self.q = np.array(state.q, dtype=float)
         self.v = np.zeros(self.robot.nv)
         self._settle_internal_state()
@@ -100,11 +102,12 @@ class IKController:
                 break
         self.v = np.zeros(self.robot.nv)
 
-    def _set_task_references(self, sample, com) -> None:
+    def _set_task_references(self, sample, com, soles: dict | None = None) -> None:
         for foot, task in self.foot_tasks.items():
             reference = sample.feet[foot]
             task.kp = self.gains.contacts if reference.in_contact else self.gains.feet
-            task.set_reference(reference.placement, reference.twist, reference.acceleration)
+            placement = reference.placement if soles is None else soles[foot]
+            task.set_reference(placement, reference.twist, reference.acceleration)
         self.com_height_task.set_reference(*com)
         self.com_task.set_reference(*com)
         self.waist_task.set_reference(sample.waist_rotation, sample.waist_angular_velocity, np.zeros(3))
@@ -116,7 +119,7 @@ class IKController:
         sample = self.reader.sample(reference_index)
         _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
         com = self.stabilizer.step(sample, dcm, state.zmp)
-        self._set_task_references(sample, com)
+        self._set_task_references(sample, com, self.stabilizer.sole_placements(sample, state.wrenches))
         self.evaluation.update(self.q, self.v)
         try:
             result = self.formulation.solve(self.evaluation)

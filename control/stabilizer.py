@@ -2,6 +2,8 @@
 
 Input: the reference sample and the measured CoM/DCM/ZMP. Output: the CoM
 reference ``(c*, dc*, ddc*)`` the whole-body QP tracks, and ``z*`` for the logs.
+``sole_placements`` then gives the feet references turned by the foot damping
+(``control.foot_damping``) toward ``z*``.
 
 The measured ZMP and DCM first pass a first-order low-pass filter
 ``y_{k+1} = y_k + a (u - y_k)``, ``a = 1 - exp(-2 pi f_c dt)``: the foot impacts
@@ -16,13 +18,20 @@ import numpy as np
 
 from control.com_admittance import CoMAdmittance
 from control.dcm_controller import DCMController
+from control.foot_damping import FootDamping, FootDampingGains
 from control.gains import StabilizerGains
 from control.reference_sample import ReferenceReader, ReferenceSample
+from robot.talos import SoleRectangle
 
 
 class Stabilizer:
-    def __init__(self, gains: StabilizerGains, omega: float, period: float):
+    def __init__(self, gains: StabilizerGains, omega: float, period: float, sole: SoleRectangle | None = None):
         self.dcm_controller = DCMController(gains, omega, period)
+        self.foot_damping = (
+            FootDamping(FootDampingGains(admittance=gains.foot_damping), sole, period)
+            if sole is not None and gains.foot_damping > 0.0
+            else None
+        )
         self.admittance = CoMAdmittance(gains.admittance, period)
         self.desired_zmp = np.full(3, np.nan)
         cutoff = gains.measurement_cutoff
@@ -33,6 +42,8 @@ class Stabilizer:
         self.admittance.reset(sample.com_position, sample.com_velocity)
         self.filtered_zmp = np.array(sample.zmp, dtype=float)
         self.filtered_dcm = np.array(sample.dcm, dtype=float)
+        if self.foot_damping is not None:
+            self.foot_damping.reset()
 
     def step(self, sample: ReferenceSample, dcm: np.ndarray, zmp: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         a = self.smoothing
@@ -46,10 +57,19 @@ class Stabilizer:
         )
 
 
-def start_stabilizer(reference, gains: StabilizerGains, period: float) -> tuple[ReferenceReader, float, Stabilizer]:
+    def sole_placements(self, sample: ReferenceSample, wrenches: dict[str, np.ndarray]) -> dict | None:
+        """The planned soles turned by the foot damping (after ``step``), or None without foot damping."""
+        if self.foot_damping is None:
+            return None
+        return self.foot_damping.step(sample, wrenches, self.desired_zmp)
+
+
+def start_stabilizer(
+    reference, gains: StabilizerGains, period: float, sole: SoleRectangle | None = None
+) -> tuple[ReferenceReader, float, Stabilizer]:
     """The reference reader, omega and a stabiliser reset on the first sample: what both position schemes start with."""
     reader = ReferenceReader(reference)
     omega = float(reference.metadata["omega"])
-    stabilizer = Stabilizer(gains, omega, period)
+    stabilizer = Stabilizer(gains, omega, period, sole)
     stabilizer.reset(reader.sample(0))
     return reader, omega, stabilizer

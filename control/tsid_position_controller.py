@@ -43,9 +43,15 @@ class TSIDPositionController:
         self.info = ControllerInfo()
 
     def reset(self, state, reference) -> None:
-        self.reader, self.omega, self.stabilizer = start_stabilizer(reference, self.gains.stabilizer, self.period)
+        self.reader, self.omega, self.stabilizer = start_stabilizer(
+            reference, self.gains.stabilizer, self.period, self.robot.sole
+        )
         self.q = np.array(state.q, dtype=float)
         self.v = np.zeros(self.robot.nv)
+
+    def diagnostics(self) -> dict[str, int]:
+        """Steps whose QP was solved again without the joint acceleration bounds (infeasible with them)."""
+        return {"relaxed_solves": self.problem.formulation.relaxed_solves}
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()
@@ -54,7 +60,9 @@ class TSIDPositionController:
         sample = self.reader.sample(reference_index)
         _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
         com = self.stabilizer.step(sample, dcm, state.zmp)
-        self.problem.set_references(self.reader, sample, com)
+        soles = self.stabilizer.sole_placements(sample, state.wrenches)
+        rates = None if soles is None else self.stabilizer.foot_damping.angular_velocities
+        self.problem.set_references(self.reader, sample, com, soles, rates)
         try:
             solution = self.problem.solve(self.q, self.v)
         except QPError as error:

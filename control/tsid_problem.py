@@ -86,13 +86,21 @@ class TSIDProblem:
         reader: ReferenceReader,
         sample: ReferenceSample,
         com: tuple[np.ndarray, np.ndarray, np.ndarray],
+        soles: dict | None = None,
+        sole_angular_velocities: dict | None = None,
     ) -> None:
+        """``soles``: sole placements replacing the planned ones, turning at ``sole_angular_velocities``
+        (world, rad/s) for the contacts (the position scheme's foot damping)."""
         intervals = reader.reference.contact_intervals
         for contact, task in zip(self.contacts, self.foot_tasks):
             foot = sample.feet[contact.name]
+            placement = foot.placement if soles is None else soles[contact.name]
             contact.schedule(sample.time, intervals[contact.name])
-            contact.reference = foot.placement
-            task.set_reference(foot.placement, foot.twist, foot.acceleration)
+            contact.reference = placement
+            contact.reference_velocity = np.zeros(6)
+            if sole_angular_velocities is not None:
+                contact.reference_velocity[3:] = sole_angular_velocities[contact.name]
+            task.set_reference(placement, foot.twist, foot.acceleration)
         self.com_task.set_reference(*com)
         self.waist_task.set_reference(sample.waist_rotation, sample.waist_angular_velocity, np.zeros(3))
         self.momentum_task.set_reference(np.zeros(3), np.zeros(3))

@@ -37,6 +37,10 @@ class TSIDTorqueController:
     def reset(self, state, reference) -> None:
         self.reader = ReferenceReader(reference)
 
+    def diagnostics(self) -> dict[str, int]:
+        """Steps whose QP was solved again without the joint acceleration bounds (infeasible with them)."""
+        return {"relaxed_solves": self.problem.formulation.relaxed_solves}
+
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()
         if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):

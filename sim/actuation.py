@@ -13,9 +13,10 @@ grippers, head).
 (zero-order hold).
 
 In both modes every torque is saturated at the URDF effort limit. A servo
-whose output at the start of a period exceeds the limit is replaced, for that
-period, by its saturated torque held constant; the joint is then flagged as
-saturated.
+whose output at the start of a period exceeds the limit has, for that period,
+its gains and feed-forward scaled by ``limit / |tau|``: it starts at the limit
+and keeps its PD shape (so it cannot overshoot within the period, as a torque
+held at the limit open-loop would); the joint is then flagged as saturated.
 """
 
 from __future__ import annotations

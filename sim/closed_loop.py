@@ -281,6 +281,8 @@ class _ClosedLoop:
             "plant_settings": _jsonable(asdict(self.settings.plant)),
             "fall_thresholds": asdict(self.settings.fall),
             "pushes": [_jsonable(asdict(push)) for push in self.settings.pushes],
+            # what a controller reports of its own numerics (e.g. QPs solved with relaxed bounds)
+            "controller_diagnostics": _jsonable(getattr(self.controller, "diagnostics", dict)()),
         }
         log = RunLog(channels=self.finish(), metadata=metadata)
         log.validate()

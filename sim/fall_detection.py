@@ -9,7 +9,11 @@ the lowest vertex height of all surfaces. The robot has fallen when
   below it, or
 - the origin of a monitored body (knees, elbows, hands, head) is
   less than ``body_clearance`` (m) above the terrain below it (the origins lie
-  inside the links, so a positive clearance stands for the link's thickness).
+  inside the links, so a positive clearance stands for the link's thickness), or
+- the waist's vertical axis leans more than ``base_tilt_max`` (rad) from the
+  world vertical: no walk of the paper tilts the waist by more than a few
+  degrees, and a TALOS leaning 40 degrees cannot recover, so the run ends there
+  instead of simulating the rest of the fall (whose last QPs are the slowest).
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ class FallThresholds:
 
     base_height_min: float = 0.55
     body_clearance: float = 0.05
+    base_tilt_max: float = 0.70  # rad (40 degrees)
 
 
 class TerrainHeight:
@@ -98,4 +103,8 @@ class FallDetector:
         low = np.flatnonzero(clearance[1:] < self.thresholds.body_clearance)
         if low.size:
             return f"{MONITORED_BODIES[low[0]]} touches the terrain ({clearance[1 + low[0]]:.3f} m above it)"
+        vertical = data.oMf[self.frame_ids[0]].rotation[2, 2]  # cosine of the waist's tilt
+        tilt = float(np.arccos(np.clip(vertical, -1.0, 1.0)))
+        if tilt > self.thresholds.base_tilt_max:
+            return f"waist tilted {np.degrees(tilt):.1f} degrees from the vertical (> {np.degrees(self.thresholds.base_tilt_max):.0f})"
         return None

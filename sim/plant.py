@@ -149,7 +149,7 @@ class TalosPlant:
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.current_time = 0.0
         self.largest_sample_delay = 0.0  # s, integrator time past a control instant at its sample
-        self._set_gains(np.zeros(robot.n_actuated, dtype=bool))
+        self._set_gains(np.ones(robot.n_actuated))
 
     # ----------------------------------------------------------------- settings
     def _simulation_settings(self) -> exu.SimulationSettings:
@@ -229,16 +229,16 @@ class TalosPlant:
         )
 
     # ----------------------------------------------------------------- actuation
-    def _set_gains(self, saturated: np.ndarray) -> None:
-        """Built-in PD on the unsaturated joints in position mode, none in torque mode."""
-        pattern = saturated if self.mode == "position" else np.ones_like(saturated)
+    def _set_gains(self, scale: np.ndarray) -> None:
+        """Built-in PD scaled per joint in position mode (1 = the servo's gains), none in torque mode."""
+        pattern = scale if self.mode == "position" else np.zeros_like(scale)
         if self._gains_pattern is not None and np.array_equal(pattern, self._gains_pattern):
             return
         self._gains_pattern = pattern.copy()
         kp = np.zeros(self._size)
         kd = np.zeros(self._size)
-        kp[6:] = np.where(pattern, 0.0, self.kp)
-        kd[6:] = np.where(pattern, 0.0, self.kd)
+        kp[6:] = pattern * self.kp
+        kd[6:] = pattern * self.kd
         self.mbs.SetObjectParameter(self.tree.object_index, "jointPControlVector", kp)
         self.mbs.SetObjectParameter(self.tree.object_index, "jointDControlVector", kd)
 
@@ -255,10 +255,14 @@ class TalosPlant:
                 self.kp * (positions - state.q[7:]) + self.kd * (velocities - state.v[6:]) + feedforward
             )
             applied, saturated = saturate(commanded, self.effort_limits)
-            self._set_gains(saturated)
+            # A saturated servo keeps its PD shape scaled down to the limit at the period start
+            # (holding the limit torque open-loop for a whole period instead made ankles chatter
+            # between +-limit on a loaded sole, the servo overshooting within the period).
+            scale = np.where(saturated, self.effort_limits / np.maximum(np.abs(commanded), 1e-300), 1.0)
+            self._set_gains(scale)
             self._position_offset[6:] = positions
             self._velocity_offset[6:] = velocities
-            self._joint_force[6:] = np.where(saturated, applied, feedforward)
+            self._joint_force[6:] = scale * feedforward
             self.mbs.SetObjectParameter(self.tree.object_index, "jointPositionOffsetVector", self._position_offset)
             self.mbs.SetObjectParameter(self.tree.object_index, "jointVelocityOffsetVector", self._velocity_offset)
         else:

@@ -80,3 +80,30 @@ def test_proxsuite_and_osqp_agree(swing_foot):
     np.testing.assert_allclose(first.acceleration, second_qp.x[:38], atol=1e-6)
     np.testing.assert_allclose(first.torques, torques, atol=1e-6)
     assert program.dimensions == (38 + 2 * FORCE_SIZE, 18, 2 * 21 + 64)
+
+
+def test_joint_bounds_inconsistent_with_the_contacts_are_dropped_for_that_step_and_counted():
+    problem, q, v = problem_at(71)
+    formulation = problem.formulation
+    joint_limits = formulation.joint_limits
+
+    class PinnedAnkles:
+        """Both ankle rolls pinned at +-200 rad/s^2: no motion keeps the two soles still (a foot impact)."""
+
+        def acceleration_bounds(self, q, v):
+            lower, upper = joint_limits.acceleration_bounds(q, v)
+            for foot, sign in (("left", 1.0), ("right", -1.0)):
+                index = problem.robot.feet[foot].ankle_velocity_indices[-1] - 6
+                lower[index] = upper[index] = sign * 200.0
+            return lower, upper
+
+    formulation.joint_limits = PinnedAnkles()
+    solution = problem.solve(q, v)
+    assert formulation.relaxed_solves == 1 and formulation.last_solve_relaxed
+    # What is kept still holds: the floating-base dynamics and the contact acceleration rows.
+    program = formulation.last_program
+    x = np.concatenate([solution.acceleration, solution.forces["left"], solution.forces["right"]])
+    np.testing.assert_allclose(program.equality_matrix @ x, program.equality_vector, atol=1e-7)
+    formulation.joint_limits = joint_limits
+    problem.solve(q, v)
+    assert formulation.relaxed_solves == 1 and not formulation.last_solve_relaxed

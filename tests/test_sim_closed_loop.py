@@ -148,7 +148,7 @@ def test_a_robot_pushed_over_ends_as_fell_at_the_event_time(robot):
     assert 0.2 < event < 3.0
     assert log.time[-1] == pytest.approx(event) and len(log.time) == round(event / PERIOD) + 1
     assert f"t = {event:.3f} s" in log.metadata["message"]
-    assert log["q"][-1, 1] > 0.1  # it went the way it was pushed
+    assert log["q"][-1, 1] > 0.05  # it went the way it was pushed (the waist starts at y = 0)
 
 
 def test_an_integrator_failure_ends_the_run_cleanly_with_its_time(robot):

@@ -33,3 +33,22 @@ def test_standing_is_no_fall_and_low_bodies_are():
     strict = FallDetector(robot, stance.surfaces, FallThresholds(base_height_min=0.1, body_clearance=0.6))
     pin.framesForwardKinematics(robot.model, data, stance.q)
     assert "touches the terrain" in strict.check(data)  # knees are below 0.6 m
+
+
+@pytest.mark.parametrize("tilt_degrees, falls", [(35.0, False), (45.0, True)])
+def test_a_waist_leaning_past_the_tilt_limit_is_a_fall(tilt_degrees, falls):
+    robot = load_talos()
+    stance = flat_ground_stance(robot)
+    # Heights are relaxed so that only the tilt criterion can fire.
+    detector = FallDetector(robot, stance.surfaces, FallThresholds(base_height_min=-10.0, body_clearance=-10.0))
+    data = robot.model.createData()
+    leaning = stance.q.copy()
+    rotation = pin.Quaternion(leaning[6], *leaning[3:6]).toRotationMatrix() @ pin.rpy.rpyToMatrix(
+        np.radians(tilt_degrees), 0.0, 0.0
+    )
+    leaning[3:7] = pin.Quaternion(rotation).coeffs()
+    pin.framesForwardKinematics(robot.model, data, leaning)
+    message = detector.check(data)
+    assert (message is not None) == falls
+    if falls:
+        assert f"{tilt_degrees:.1f} degrees" in message

@@ -84,6 +84,13 @@ def test_position_servo_saturates_at_the_effort_limit_and_flags_it(robot, stance
     assert actuation.saturated[3] and actuation.saturated.sum() == 1
     assert actuation.applied[3] == pytest.approx(robot.limits.effort[3])
     assert actuation.commanded[3] == pytest.approx(plant.kp[3] * 0.5)
+    # The servo the integrator runs is the PD scaled so that it starts exactly at the limit.
+    gains = np.asarray(plant.mbs.GetObjectParameter(plant.tree.object_index, "jointPControlVector"))
+    scale = robot.limits.effort[3] / (plant.kp[3] * 0.5)
+    assert gains[6 + 3] == pytest.approx(scale * plant.kp[3])
+    np.testing.assert_allclose(np.delete(gains[6:], 3), np.delete(plant.kp, 3))
+    servo = gains[6 + 3] * (target[3] - state.q[7 + 3])
+    assert servo == pytest.approx(robot.limits.effort[3])
 
 
 def test_torque_mode_clips_commanded_torques(robot, stance):

@@ -1,10 +1,8 @@
 """Closed loop in the Exudyn plant (issue 4 acceptance): standing 5 s, walk20, walk60.
 
-Each case is one real simulation (about 15-60 s of wall time each on this
-machine; about 3 minutes in all). The position schemes' walk20 runs are not
-here: in this plant they lose balance at the 2nd-3rd step, and a falling robot
-slows Exudyn to minutes per run; ``python -m control.walk_check walk20 ik``
-shows them (README, Controllers).
+Each case is one real simulation (about 15-35 s of wall time each on this
+machine; about 3 minutes in all). ``python -m control.walk_check`` prints the
+same checks.
 """
 
 import numpy as np
@@ -43,6 +41,8 @@ def test_standing_five_seconds(controller):
 @pytest.mark.parametrize(
     "scenario, controller",
     [
+        ("walk20", "ik"),
+        ("walk20", "tsid-position"),
         ("walk20", "tsid-torque"),
         ("walk60", "tsid-torque"),
     ],

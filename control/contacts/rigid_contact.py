@@ -51,6 +51,8 @@ class RigidContact:
     kp: float = 30.0
     kd: float = 11.0
     reference: pin.SE3 = field(default_factory=pin.SE3.Identity)
+    # (6,) [linear, angular] world-aligned twist of the reference (a moving reference: foot damping)
+    reference_velocity: np.ndarray = field(default_factory=lambda: np.zeros(6))
     active: bool = True
     ramp_factor: float = 1.0  # in [0, 1]: f_max(t) / f_max
 
@@ -79,9 +81,9 @@ class RigidContact:
 
     # -- motion constraint --------------------------------------------------------------------
     def acceleration_constraint(self, evaluation: RobotEvaluation) -> tuple[np.ndarray, np.ndarray]:
-        """``J`` and ``-K_p e - K_d J v - dJ v`` such that ``J dv = b`` (here e = M* (-) M)."""
+        """``J`` and ``K_p e + K_d (v* - J v) - dJ v`` such that ``J dv = b`` (here e = M* (-) M)."""
         placement, jacobian, twist, drift = evaluation.frame(self.frame_id)
-        desired = self.kp * placement_error(placement, self.reference) - self.kd * twist
+        desired = self.kp * placement_error(placement, self.reference) + self.kd * (self.reference_velocity - twist)
         return jacobian, desired - drift
 
     # -- force constraints --------------------------------------------------------------------

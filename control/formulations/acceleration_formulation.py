@@ -20,6 +20,13 @@ double support are otherwise free).
 
 Torques: ``tau = (M dv + h - J_c^T G f)[6:]`` (N m), so that the full rigid-body
 dynamics ``M dv + h = S^T tau + J_c^T f`` holds at the solution.
+
+Joint acceleration bounds are the one family of hard rows that a measured state
+can make inconsistent with the contact rows: a foot impact that throws an ankle
+past its velocity limit asks it back within one period while its contact asks
+it to stay on the ground. When the QP with them is infeasible it is solved again
+without them (the dynamics, contact and force rows all kept); each such step is
+counted in ``relaxed_solves`` and never silent.
 """
 
 from __future__ import annotations
@@ -31,7 +38,7 @@ import numpy as np
 
 from control.contacts.rigid_contact import FORCE_SIZE, RigidContact
 from control.robot_evaluation import RobotEvaluation
-from control.solvers.quadratic_program import QPSolution, QuadraticProgram
+from control.solvers.quadratic_program import QPError, QPSolution, QuadraticProgram
 from control.tasks.joint_limits import JointLimitBounds
 
 NV = 38
@@ -75,6 +82,8 @@ class AccelerationFormulation:
         self.acceleration_regularisation = acceleration_regularisation
         self.variable_count = NV + FORCE_SIZE * len(self.contacts)
         self.last_program: QuadraticProgram | None = None
+        self.relaxed_solves = 0  # steps solved again without the joint acceleration bounds
+        self.last_solve_relaxed = False
         self._force_map = np.zeros((NV, self.variable_count - NV))
 
     def build(self, evaluation: RobotEvaluation) -> QuadraticProgram:
@@ -135,11 +144,30 @@ class AccelerationFormulation:
 
     def solve(self, evaluation: RobotEvaluation, program: QuadraticProgram | None = None) -> InverseDynamicsSolution:
         program = self.build(evaluation) if program is None else program
-        solution = self.solver.solve(program)
+        self.last_solve_relaxed = False
+        try:
+            solution = self.solver.solve(program)
+        except QPError as error:
+            try:
+                solution = self.solver.solve(self.without_joint_bounds(program))
+            except QPError:
+                raise QPError(f"{error}; also infeasible without the joint acceleration bounds") from error
+            self.relaxed_solves += 1
+            self.last_solve_relaxed = True
         acceleration = solution.x[:NV]
         forces = solution.x[NV:]
         named = {c.name: forces[FORCE_SIZE * k : FORCE_SIZE * (k + 1)] for k, c in enumerate(self.contacts)}
         return InverseDynamicsSolution(acceleration, named, self.torques(evaluation, acceleration, forces), solution)
+
+    def without_joint_bounds(self, program: QuadraticProgram) -> QuadraticProgram:
+        """``program`` with its joint acceleration rows unbounded (same sizes, so the solver stays warm)."""
+        rows = slice(program.dimensions[2] - 2 * (NV - 6), program.dimensions[2] - (NV - 6))
+        lower, upper = program.inequality_lower.copy(), program.inequality_upper.copy()
+        lower[rows], upper[rows] = -np.inf, np.inf
+        return QuadraticProgram(
+            program.hessian, program.gradient, program.equality_matrix, program.equality_vector,
+            program.inequality_matrix, lower, upper,
+        )
 
     def force_map(self) -> np.ndarray:
         """``J_c^T G`` (38 x nf) of the last build."""

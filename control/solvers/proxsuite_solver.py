@@ -20,10 +20,19 @@ INFINITY = 1e20  # proxsuite treats |bound| >= this as unbounded in practice
 
 
 class ProxsuiteSolver:
-    def __init__(self, absolute_tolerance: float = 1e-9, relative_tolerance: float = 0.0, max_iterations: int = 5000):
+    def __init__(
+        self,
+        absolute_tolerance: float = 1e-9,
+        relative_tolerance: float = 0.0,
+        max_iterations: int = 1000,
+        max_inner_iterations: int = 100,
+    ):
         self.absolute_tolerance = absolute_tolerance
         self.relative_tolerance = relative_tolerance
+        # A solvable control QP converges in tens of iterations; the caps bound what an
+        # infeasible one costs (proxsuite's defaults, 10000 x 1500, took minutes per step).
         self.max_iterations = max_iterations
+        self.max_inner_iterations = max_inner_iterations
         self._problem = None
         self._dimensions: tuple[int, int, int] | None = None
         self._solved_once = False
@@ -33,6 +42,7 @@ class ProxsuiteSolver:
         settings.eps_abs = self.absolute_tolerance
         settings.eps_rel = self.relative_tolerance
         settings.max_iter = self.max_iterations
+        settings.max_iter_in = self.max_inner_iterations
         settings.verbose = False
         # ProxQP's default infeasibility thresholds (1e-4) flag well-posed but badly scaled
         # problems (saturated joint limits, targets of tens of m/s) as primal infeasible;
