@@ -38,8 +38,9 @@ class TSIDTorqueController:
         self.reader = ReferenceReader(reference)
 
     def diagnostics(self) -> dict[str, int]:
-        """Steps whose QP was solved again without the joint acceleration bounds (infeasible with them)."""
-        return {"relaxed_solves": self.problem.formulation.relaxed_solves}
+        """Steps whose QP was solved again without the joint acceleration bounds (and the torque limits)."""
+        formulation = self.problem.formulation
+        return {"relaxed_solves": formulation.relaxed_solves, "unbounded_torque_solves": formulation.unbounded_torque_solves}
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()

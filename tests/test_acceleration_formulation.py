@@ -107,3 +107,17 @@ def test_joint_bounds_inconsistent_with_the_contacts_are_dropped_for_that_step_a
     formulation.joint_limits = joint_limits
     problem.solve(q, v)
     assert formulation.relaxed_solves == 1 and not formulation.last_solve_relaxed
+
+
+def test_torque_limits_no_motion_can_meet_are_dropped_last_and_counted():
+    problem, q, v = problem_at(72, swing_foot="right")
+    formulation = problem.formulation
+    swing = problem.foot_tasks[1]
+    # A swing foot asked 500 m/s^2 upward: far beyond what the leg's torque limits can give.
+    swing.set_reference(problem.evaluation.frame(swing.frame_id)[0], np.zeros(6), np.array([0, 0, 500.0, 0, 0, 0]))
+    solution = problem.solve(q, v)
+    assert formulation.relaxed_solves == 1 and formulation.unbounded_torque_solves == 1
+    program = formulation.last_program
+    x = np.concatenate([solution.acceleration, solution.forces["left"], solution.forces["right"]])
+    np.testing.assert_allclose(program.equality_matrix @ x, program.equality_vector, atol=1e-7)
+    assert np.max(np.abs(solution.torques)) > 1.0  # the plant saturates them, and logs it

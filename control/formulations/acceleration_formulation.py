@@ -21,12 +21,15 @@ double support are otherwise free).
 Torques: ``tau = (M dv + h - J_c^T G f)[6:]`` (N m), so that the full rigid-body
 dynamics ``M dv + h = S^T tau + J_c^T f`` holds at the solution.
 
-Joint acceleration bounds are the one family of hard rows that a measured state
-can make inconsistent with the contact rows: a foot impact that throws an ankle
-past its velocity limit asks it back within one period while its contact asks
-it to stay on the ground. When the QP with them is infeasible it is solved again
-without them (the dynamics, contact and force rows all kept); each such step is
-counted in ``relaxed_solves`` and never silent.
+Joint acceleration bounds and torque limits are the hard rows that a measured
+state can make inconsistent with the contact and foot rows: a foot impact that
+throws an ankle past its velocity limit asks it back within one period while
+its contact asks it to stay on the ground; a fast swing far from its reference
+asks more torque than the limits. When the QP is infeasible it is solved again
+without the joint acceleration bounds, then also without the torque limits (the
+plant saturates what exceeds them, and logs it); the dynamics, contact, foot and
+force rows are always kept. Each such step is counted (``relaxed_solves``,
+``unbounded_torque_solves``), never silent.
 """
 
 from __future__ import annotations
@@ -83,6 +86,7 @@ class AccelerationFormulation:
         self.variable_count = NV + FORCE_SIZE * len(self.contacts)
         self.last_program: QuadraticProgram | None = None
         self.relaxed_solves = 0  # steps solved again without the joint acceleration bounds
+        self.unbounded_torque_solves = 0  # of which also without the torque limits
         self.last_solve_relaxed = False
         self._force_map = np.zeros((NV, self.variable_count - NV))
 
@@ -148,10 +152,17 @@ class AccelerationFormulation:
         try:
             solution = self.solver.solve(program)
         except QPError as error:
+            relaxed = self.without_joint_bounds(program)
             try:
-                solution = self.solver.solve(self.without_joint_bounds(program))
+                solution = self.solver.solve(relaxed)
             except QPError:
-                raise QPError(f"{error}; also infeasible without the joint acceleration bounds") from error
+                try:
+                    solution = self.solver.solve(self.without_joint_bounds(program, torque_limits=True))
+                except QPError:
+                    raise QPError(
+                        f"{error}; also infeasible without the joint acceleration bounds and torque limits"
+                    ) from error
+                self.unbounded_torque_solves += 1
             self.relaxed_solves += 1
             self.last_solve_relaxed = True
         acceleration = solution.x[:NV]
@@ -159,9 +170,10 @@ class AccelerationFormulation:
         named = {c.name: forces[FORCE_SIZE * k : FORCE_SIZE * (k + 1)] for k, c in enumerate(self.contacts)}
         return InverseDynamicsSolution(acceleration, named, self.torques(evaluation, acceleration, forces), solution)
 
-    def without_joint_bounds(self, program: QuadraticProgram) -> QuadraticProgram:
-        """``program`` with its joint acceleration rows unbounded (same sizes, so the solver stays warm)."""
-        rows = slice(program.dimensions[2] - 2 * (NV - 6), program.dimensions[2] - (NV - 6))
+    def without_joint_bounds(self, program: QuadraticProgram, torque_limits: bool = False) -> QuadraticProgram:
+        """``program`` with its joint acceleration rows (and the torque rows) unbounded (same sizes)."""
+        end = program.dimensions[2] if torque_limits else program.dimensions[2] - (NV - 6)
+        rows = slice(program.dimensions[2] - 2 * (NV - 6), end)
         lower, upper = program.inequality_lower.copy(), program.inequality_upper.copy()
         lower[rows], upper[rows] = -np.inf, np.inf
         return QuadraticProgram(

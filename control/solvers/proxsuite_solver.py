@@ -24,7 +24,7 @@ class ProxsuiteSolver:
         self,
         absolute_tolerance: float = 1e-9,
         relative_tolerance: float = 0.0,
-        max_iterations: int = 1000,
+        max_iterations: int = 300,
         max_inner_iterations: int = 100,
     ):
         self.absolute_tolerance = absolute_tolerance
