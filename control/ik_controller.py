@@ -114,12 +114,8 @@ class IKController:
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()
-        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
-            raise ControlError(time_now, "measured state holds non-finite values")
-        sample = self.reader.sample(reference_index)
-        _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
-        com = self.stabilizer.step(sample, dcm, state.zmp)
-        self._set_task_references(sample, com, self.stabilizer.sole_placements(sample, state.wrenches))
+        reference = self.stabilizer.stabilized(self.reader, self.centroid, time_now, state, reference_index)
+        self._set_task_references(reference.sample, reference.com, reference.soles)
         self.evaluation.update(self.q, self.v)
         try:
             result = self.formulation.solve(self.evaluation)
@@ -132,5 +128,5 @@ class IKController:
         self.q = pin.integrate(self.robot.model, self.q, velocity * self.period)
         total = time.perf_counter() - start
         self.last_timing = StepTiming(setup=total - result.solve_time, solve=result.solve_time)
-        self.info = ControllerInfo(desired_zmp=self.stabilizer.desired_zmp.copy(), desired_com_acceleration=com[2])
+        self.info = ControllerInfo(desired_zmp=self.stabilizer.desired_zmp.copy(), desired_com_acceleration=reference.com[2])
         return Command("position", joint_positions=self.q[7:].copy(), joint_velocities=velocity[6:].copy())

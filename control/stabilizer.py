@@ -14,14 +14,27 @@ A NaN ZMP (no load) keeps the last filtered value.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from control.com_admittance import CoMAdmittance
+from control.command import ControlError
 from control.dcm_controller import DCMController
 from control.foot_damping import FootDamping, FootDampingGains
 from control.gains import StabilizerGains
 from control.reference_sample import ReferenceReader, ReferenceSample
 from robot.talos import SoleRectangle
+
+
+@dataclass
+class StabilizedReference:
+    """What one stabiliser step gives the whole-body QP of a position scheme."""
+
+    sample: ReferenceSample
+    com: tuple[np.ndarray, np.ndarray, np.ndarray]  # (c*, dc*, ddc*)
+    soles: dict | None  # foot -> turned sole placement (foot damping), or None without it
+    sole_angular_velocities: dict | None  # foot -> world rad/s of those placements
 
 
 class Stabilizer:
@@ -56,6 +69,17 @@ class Stabilizer:
             sample.com_position, sample.com_velocity, sample.com_acceleration, zmp, self.desired_zmp
         )
 
+
+    def stabilized(self, reader: ReferenceReader, centroid, time_now: float, state, reference_index: int) -> StabilizedReference:
+        """Fig. 2 on the measured state: DCM PI, CoM admittance, then foot damping, for sample ``reference_index``."""
+        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
+            raise ControlError(time_now, "measured state holds non-finite values")
+        sample = reader.sample(reference_index)
+        _, _, dcm = centroid.evaluate(state.q, state.v, self.dcm_controller.omega)
+        com = self.step(sample, dcm, state.zmp)
+        soles = self.sole_placements(sample, state.wrenches)
+        rates = None if soles is None else self.foot_damping.angular_velocities
+        return StabilizedReference(sample, com, soles, rates)
 
     def sole_placements(self, sample: ReferenceSample, wrenches: dict[str, np.ndarray]) -> dict | None:
         """The planned soles turned by the foot damping (after ``step``), or None without foot damping."""

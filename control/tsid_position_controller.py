@@ -56,14 +56,10 @@ class TSIDPositionController:
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()
-        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
-            raise ControlError(time_now, "measured state holds non-finite values")
-        sample = self.reader.sample(reference_index)
-        _, _, dcm = self.centroid.evaluate(state.q, state.v, self.omega)
-        com = self.stabilizer.step(sample, dcm, state.zmp)
-        soles = self.stabilizer.sole_placements(sample, state.wrenches)
-        rates = None if soles is None else self.stabilizer.foot_damping.angular_velocities
-        self.problem.set_references(self.reader, sample, com, soles, rates)
+        reference = self.stabilizer.stabilized(self.reader, self.centroid, time_now, state, reference_index)
+        self.problem.set_references(
+            self.reader, reference.sample, reference.com, reference.soles, reference.sole_angular_velocities
+        )
         try:
             solution = self.problem.solve(self.q, self.v)
         except QPError as error:
@@ -74,7 +70,7 @@ class TSIDPositionController:
         self.q = pin.integrate(self.robot.model, self.q, self.v * self.period)
         total = time.perf_counter() - start
         self.last_timing = StepTiming(setup=total - solution.qp.solve_time, solve=solution.qp.solve_time)
-        self.info = ControllerInfo(desired_zmp=self.stabilizer.desired_zmp.copy(), desired_com_acceleration=com[2])
+        self.info = ControllerInfo(desired_zmp=self.stabilizer.desired_zmp.copy(), desired_com_acceleration=reference.com[2])
         feedforward = solution.torques.copy() if self.torque_feedforward else None
         return Command(
             "position", joint_positions=self.q[7:].copy(), joint_velocities=self.v[6:].copy(), joint_torques=feedforward
