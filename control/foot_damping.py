@@ -98,11 +98,10 @@ class FootDamping:
             reference = sample.feet[foot].placement
             angle = self.angles[foot]
             rate = -angle / (g.leak_time if foot in planned else g.swing_leak_time)
-            rotation = reference.rotation
             wrench = np.asarray(wrenches.get(foot, np.zeros(6)), dtype=float)  # no sensor reading: no load
-            force = rotation.T @ wrench[:3]
+            force = reference.rotation.T @ wrench[:3]
             if g.admittance > 0.0 and foot in planned and force[2] > g.minimum_force:
-                moment = rotation.T @ wrench[3:]
+                moment = reference.rotation.T @ wrench[3:]
                 cop = self.desired_cop(reference, desired_zmp, len(planned) == 1)
                 error = moment - np.cross(cop, force)
                 rate[:2] += g.admittance * error[:2]
@@ -111,11 +110,11 @@ class FootDamping:
             angle[2] = 0.0
             self.angles[foot] = angle
             self.angular_velocities[foot] = reference.rotation @ ((angle - previous) / dt)
-            placements[foot] = pin.SE3(reference.rotation @ pin.exp3(angle), reference.translation.copy())
+            turned = reference.rotation @ pin.exp3(angle)
+            placements[foot] = pin.SE3(turned, reference.translation.copy())
             if len(planned) == 1 and foot in planned:
-                turn = reference.rotation @ pin.exp3(angle) @ reference.rotation.T  # world-frame rotation
-                pivot = reference.translation
-                stance_motion = pin.SE3(turn, pivot - turn @ pivot)
+                turn = turned @ reference.rotation.T  # the same turn in the world frame, about the sole origin
+                stance_motion = pin.SE3(turn, reference.translation - turn @ reference.translation)
         for foot in FOOT_NAMES:
             if foot not in planned:
                 placements[foot] = stance_motion * placements[foot]

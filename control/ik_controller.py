@@ -77,7 +77,7 @@ class IKController:
         self.info = ControllerInfo()
 
     def reset(self, state, reference) -> None:
-        self.reader, self.omega, self.stabilizer = start_stabilizer(
+        self.reader, self.stabilizer = start_stabilizer(
             reference, self.gains.stabilizer, self.period, self.robot.sole
         )
         self.q = np.array(state.q, dtype=float)

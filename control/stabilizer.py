@@ -90,10 +90,10 @@ class Stabilizer:
 
 def start_stabilizer(
     reference, gains: StabilizerGains, period: float, sole: SoleRectangle | None = None
-) -> tuple[ReferenceReader, float, Stabilizer]:
-    """The reference reader, omega and a stabiliser reset on the first sample: what both position schemes start with."""
+) -> tuple[ReferenceReader, Stabilizer]:
+    """The reference reader and a stabiliser reset on the first sample: what both position schemes start with."""
     reader = ReferenceReader(reference)
     omega = float(reference.metadata["omega"])
     stabilizer = Stabilizer(gains, omega, period, sole)
     stabilizer.reset(reader.sample(0))
-    return reader, omega, stabilizer
+    return reader, stabilizer
