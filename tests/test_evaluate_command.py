@@ -2,7 +2,6 @@
 
 import json
 
-import numpy as np
 import pytest
 
 from evaluation_fixtures import synthetic_run_log

@@ -1,6 +1,5 @@
 """The fall verdict: the simulator's status, cross-checked on the CoM height."""
 
-import numpy as np
 import pytest
 
 from evaluation_fixtures import synthetic_run_log

@@ -1,7 +1,6 @@
 """Joint limits: any velocity/acceleration inside the bounds keeps the next state inside the limits."""
 
 import numpy as np
-import pinocchio as pin
 
 from control.tasks.joint_limits import JointLimitBounds
 from robot.talos import load_talos

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from evaluation_fixtures import synthetic_run_log, walking_contacts
-from pipelines import paper_results as paper
 from pipelines.campaign import PAPER_CAMPAIGN
 from pipelines.metrics.run_summary import summarize
 from pipelines.report import TABLE_TITLES, cell, findings, write_report

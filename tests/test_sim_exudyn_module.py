@@ -4,7 +4,6 @@ import os
 import subprocess
 import sys
 
-import pytest
 
 PROBE = "import sim.exudyn_module as m; print(m.MODULE_NAME)"
 

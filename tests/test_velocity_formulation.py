@@ -6,14 +6,12 @@ import pinocchio as pin
 from control.ik_controller import IKController
 from control.robot_evaluation import RobotEvaluation
 from robot.talos import FOOT_NAMES, load_talos
-from sim.standing_reference import standing_reference
 from sim.standing_stance import flat_ground_stance
 
 
 def test_strict_priority_on_conflicting_talos_levels():
     robot = load_talos()
     stance = flat_ground_stance(robot)
-    reference = standing_reference(robot, stance.q, 0.1)
     controller = IKController(robot)
     controller.reader = None
     q = stance.q.copy()
