@@ -91,11 +91,14 @@ class TSIDProblem:
     ) -> None:
         """``soles``: sole placements replacing the planned ones, turning at ``sole_angular_velocities``
         (world, rad/s) for the contacts (the position scheme's foot damping)."""
-        intervals = reader.reference.contact_intervals
+        final_time = float(reader.reference.time[-1])
         for contact, task in zip(self.contacts, self.foot_tasks):
             foot = sample.feet[contact.name]
             placement = foot.placement if soles is None else soles[contact.name]
-            contact.schedule(sample.time, intervals[contact.name])
+            # A stance that lasts to the end of the plan is held, not released: no ramp-down there.
+            intervals = np.array(reader.reference.contact_intervals[contact.name], dtype=float).reshape(-1, 2)
+            intervals[intervals[:, 1] >= final_time - 1e-9, 1] = np.inf
+            contact.schedule(sample.time, intervals)
             contact.reference = placement
             contact.reference_velocity = np.zeros(6)
             if sole_angular_velocities is not None:

@@ -25,3 +25,17 @@ def test_standing_torques_balance_gravity_with_the_contact_forces():
     total = sum(solution.forces[f].reshape(4, 3).sum(axis=0) for f in ("left", "right"))
     np.testing.assert_allclose(total[2], robot.mass * 9.81, rtol=2e-2)
     assert controller.last_timing.solve > 0.0 and controller.last_timing.setup > 0.0
+
+
+def test_a_stance_that_lasts_to_the_end_of_the_plan_is_held_at_its_last_sample():
+    robot, reference, state = standing_case(duration=0.2)
+    controller = TSIDTorqueController(robot)
+    controller.reset(state, reference)
+    last = reference.sample_count - 1
+    command = controller.step(float(reference.time[last]), state, last)
+    for contact in controller.problem.contacts:
+        assert contact.active and contact.ramp_factor == 1.0, contact.name
+    # Loaded feet, not a ramped-down release: together they carry the weight.
+    total = sum(controller.last_solution.forces[f].reshape(4, 3).sum(axis=0) for f in ("left", "right"))
+    np.testing.assert_allclose(total[2], robot.mass * 9.81, rtol=2e-2)
+    assert np.all(np.isfinite(command.joint_torques))
