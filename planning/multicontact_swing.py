@@ -26,8 +26,8 @@ apex height every point of a grid on the sole rectangle stays at least
 ``swing_clearance`` (minus 1 mm) above every surface whose footprint, grown by
 the clearance, lies below it, so edges and rims are cleared by that margin; and
 the whole airborne path stays above every surface more than 1 mm inside whose
-footprint it passes (the platforms scenario's start toes sit 0.2 mm under the
-first platform's tilted rim).
+footprint it passes (a rim's edge itself is not a collision). Lift-off and
+touch-down slabs clear of neighbouring solids are the scenario loader's check.
 """
 
 from __future__ import annotations

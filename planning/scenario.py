@@ -16,8 +16,11 @@ degrees in the file and radians in memory, times in s):
   ``final_double_support``;
 - ``[planner]``: ``name`` and that planner's parameters (see ``planner_settings``).
 
-Every footstep's sole rectangle must lie inside its surface. Errors name the file
-and the field (``ScenarioError``).
+Every footstep's sole rectangle must lie inside its surface, and the slab of
+``SOLE_SLAB_HEIGHT`` above the sole (where the simulator's contact spheres sit)
+must stay ``SOLID_CLEARANCE`` away from every other surface's solid: a foot that
+starts under a platform's tilted rim is caught on it when it lifts. Errors name
+the file and the field (``ScenarioError``).
 """
 
 from __future__ import annotations
@@ -39,6 +42,9 @@ SCENARIO_DIRECTORY = Path(__file__).resolve().parent.parent / "data" / "scenario
 DEFAULT_FRICTION = 0.8
 
 _MISSING = object()
+SOLE_SLAB_HEIGHT = 0.02  # m: the sole spheres (radius 1 cm, centred 1 cm above the sole) reach this high
+SOLID_CLEARANCE = 0.005  # m
+SOLE_SLAB_GRID = (5, 3, 3)  # points along the sole's length, width and the slab's height
 
 
 class ScenarioError(ValueError):
@@ -220,6 +226,31 @@ def _footstep(path: Path, field: str, foot: str, surface: Surface, position: np.
     return Footstep(foot=foot, surface=surface.name, pose=pose)
 
 
+def _sole_slab_points(pose: np.ndarray) -> np.ndarray:
+    sole = load_talos().sole
+    xs = np.linspace(sole.x_min, sole.x_max, SOLE_SLAB_GRID[0])
+    ys = np.linspace(sole.y_min, sole.y_max, SOLE_SLAB_GRID[1])
+    zs = np.linspace(0.0, SOLE_SLAB_HEIGHT, SOLE_SLAB_GRID[2])
+    local = np.array([[x, y, z] for x in xs for y in ys for z in zs])
+    return local @ pose[:3, :3].T + pose[:3, 3]
+
+
+def _check_clear_of_solids(path: Path, field: str, footstep: Footstep, surfaces: dict[str, Surface]) -> None:
+    points = _sole_slab_points(footstep.pose)
+    for surface in surfaces.values():
+        if surface.name == footstep.surface:
+            continue
+        depth = max(surface.depth_inside_solid(point) for point in points)
+        if depth > -SOLID_CLEARANCE:
+            raise ScenarioError(
+                path,
+                field,
+                f"footstep of the {footstep.foot} foot at {np.round(footstep.position[:2], 4).tolist()} on "
+                f"{footstep.surface!r} is within {SOLID_CLEARANCE * 1000:.0f} mm of the solid of surface "
+                f"{surface.name!r} (its sole slab reaches {depth * 1000:.1f} mm into it): move the step or the surface",
+            )
+
+
 def _straight_walk(table: _Table, start: dict[str, Footstep], surfaces: dict[str, Surface]) -> list[Footstep]:
     step_length = table.positive("step_length")
     step_count = table.take("step_count", int)
@@ -313,6 +344,10 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             steps.append(_place(entry, foot, surfaces))
     if not steps:
         raise ScenarioError(path, "steps", "at least one footstep is needed")
+    for foot in FOOT_NAMES:
+        _check_clear_of_solids(path, f"start.{foot}", start[foot], surfaces)
+    for index, footstep in enumerate(steps):
+        _check_clear_of_solids(path, f"steps[{index}]", footstep, surfaces)
 
     timing_table = root.table("timing")
     timing = Timing(

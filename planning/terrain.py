@@ -113,6 +113,27 @@ class Surface:
             distances.append(float(inward @ (point - a)))
         return min(distances)
 
+    def depth_inside_solid(self, point: np.ndarray) -> float:
+        """How deep ``point`` lies inside the box below the top face (m; negative outside).
+
+        In the box frame (origin at the top face's centre, axes ``box_rotation``) the
+        solid is ``|x| <= l/2, |y| <= w/2, -thickness <= z <= 0``; the depth is the
+        smallest distance to one of its six faces. A polygon has no solid: always
+        ``-inf``.
+        """
+        if self.kind != "box":
+            return -np.inf
+        local = self.box_rotation.T @ (np.asarray(point, dtype=float) - self.centre)
+        half = self.box_size / 2.0
+        return float(
+            min(
+                half[0] - abs(local[0]),
+                half[1] - abs(local[1]),
+                -local[2],
+                self.box_size[2] + local[2],
+            )
+        )
+
     def sole_pose(self, x: float, y: float, yaw: float) -> np.ndarray:
         """Homogeneous pose (4, 4) of a sole frame resting at (x, y) with heading ``yaw``."""
         normal = self.normal

@@ -115,3 +115,23 @@ def test_malformed_files_are_refused_naming_file_and_field(tmp_path, edit, field
 def test_missing_scenario_names_the_file():
     with pytest.raises(ScenarioError, match="no such scenario file"):
         load_scenario("no_such_walk")
+
+
+def test_a_foot_under_a_tilted_platform_rim_is_refused_naming_the_step_and_the_platform(tmp_path):
+    # At x = 0 the right toe's contact spheres would sit 4 mm inside the first platform's leaning rear face.
+    text = (SCENARIOS / "platforms.toml").read_text().replace("position = [-0.04, -0.085]", "position = [0.0, -0.085]")
+    path = _write(tmp_path, text)
+    with pytest.raises(ScenarioError) as raised:
+        load_scenario(path)
+    message = str(raised.value)
+    assert str(path) in message and "start.right" in message and "'platform_1'" in message
+
+
+def test_depth_inside_a_box_solid_is_the_distance_to_its_nearest_face():
+    platform = load_scenario("stairs").surface("step_1")
+    centre, rotation, size = platform.centre, platform.box_rotation, platform.box_size
+    assert platform.depth_inside_solid(centre - rotation[:, 2] * size[2] / 2) == pytest.approx(
+        min(size[0], size[1], size[2]) / 2
+    )
+    assert platform.depth_inside_solid(centre + 0.01 * rotation[:, 2]) == pytest.approx(-0.01)
+    assert load_scenario("walk20").surface("ground").depth_inside_solid(np.zeros(3)) == -np.inf
