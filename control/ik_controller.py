@@ -53,7 +53,7 @@ class IKController:
         self.gains = gains or IKGains()
         self.period = period
         g = self.gains
-        self.evaluation = RobotEvaluation(self.robot)
+        self.evaluation = RobotEvaluation(self.robot, dynamics=False)
         self.centroid = MeasuredCentroid(self.robot)
         self.foot_tasks = {
             foot: SE3Task(f"{foot} foot", self.robot.feet[foot].sole_frame_id, kp=g.feet) for foot in FOOT_NAMES

@@ -15,6 +15,12 @@ At a state (q, v) we compute once, with ``pin.computeAllTerms`` and
 
 Frame quantities are expressed LOCAL_WORLD_ALIGNED: the origin velocity of the
 frame and the body angular velocity, both in world axes.
+
+``dynamics=False`` (the velocity-level IK, which needs neither ``M``, ``h``, the
+centroidal momentum nor any drift) runs only ``pin.jacobianCenterOfMass``, whose
+pass does the forward kinematics and fills the joint Jacobians with ``J_c``: the
+placements, Jacobians, twists, ``c`` and ``J_c``; the dynamic quantities are then
+None and the frame drifts NaN, so that a formulation reading them fails loudly.
 """
 
 from __future__ import annotations
@@ -30,8 +36,9 @@ WORLD_ALIGNED = pin.LOCAL_WORLD_ALIGNED
 class RobotEvaluation:
     """The cached rigid-body quantities of one state; call ``update(q, v)`` once per step."""
 
-    def __init__(self, robot: RobotDescription):
+    def __init__(self, robot: RobotDescription, dynamics: bool = True):
         self.robot = robot
+        self.dynamics = dynamics
         self.model: pin.Model = robot.model
         self.data: pin.Data = robot.model.createData()
         self.mass = robot.mass
@@ -39,6 +46,8 @@ class RobotEvaluation:
         self.v = np.zeros(robot.nv)
         self._zero_acceleration = np.zeros(robot.nv)
         self._frame_cache: dict[int, tuple] = {}
+        self._strict_lower = np.tril_indices(robot.nv, -1)
+        self._no_drift = np.full(6, np.nan)
         self.update(self.q, self.v)
 
     def update(self, q: np.ndarray, v: np.ndarray) -> None:
@@ -46,11 +55,19 @@ class RobotEvaluation:
         self.q = np.asarray(q, dtype=float)
         self.v = np.asarray(v, dtype=float)
         model, data = self.model, self.data
+        if not self.dynamics:
+            self.com_jacobian = pin.jacobianCenterOfMass(model, data, self.q, False).copy()
+            self.com = data.com[0].copy()
+            self.mass_matrix = self.nonlinear_effects = self.centroidal_matrix = None
+            self.centroidal_momentum = self.centroidal_drift = self.com_velocity = self.com_drift = None
+            self._frame_cache.clear()
+            return
         pin.computeAllTerms(model, data, self.q, self.v)
         # Zero-acceleration forward pass: fills data.a with the drifts and data.dhg with dA_G v.
         pin.computeCentroidalMomentumTimeVariation(model, data, self.q, self.v, self._zero_acceleration)
-        upper = np.triu(data.M)
-        self.mass_matrix = upper + np.triu(upper, 1).T
+        mass_matrix = data.M.copy()
+        mass_matrix[self._strict_lower] = mass_matrix.T[self._strict_lower]  # mirror the upper triangle
+        self.mass_matrix = mass_matrix
         self.nonlinear_effects = data.nle.copy()
         self.com = data.com[0].copy()
         self.com_jacobian = data.Jcom.copy()
@@ -72,7 +89,10 @@ class RobotEvaluation:
         placement = pin.updateFramePlacement(model, data, frame_id).copy()
         jacobian = pin.getFrameJacobian(model, data, frame_id, WORLD_ALIGNED)
         twist = jacobian @ self.v
-        drift = pin.getFrameClassicalAcceleration(model, data, frame_id, WORLD_ALIGNED).vector.copy()
+        if self.dynamics:
+            drift = pin.getFrameClassicalAcceleration(model, data, frame_id, WORLD_ALIGNED).vector.copy()
+        else:
+            drift = self._no_drift
         result = (placement, jacobian, twist, drift)
         self._frame_cache[frame_id] = result
         return result

@@ -71,3 +71,19 @@ def test_com_and_centroidal_drifts_match_finite_differences(robot):
     np.testing.assert_allclose(evaluation.com_velocity, evaluation.com_jacobian @ v, atol=1e-10)
     np.testing.assert_allclose(evaluation.com_drift, central_difference(com_velocity, q, v), atol=1e-5)
     np.testing.assert_allclose(evaluation.centroidal_drift, central_difference(momentum, q, v), atol=1e-4)
+
+
+def test_kinematics_only_evaluation_matches_the_full_one(robot):
+    q, v = random_state(4)
+    full, kinematic = RobotEvaluation(robot), RobotEvaluation(robot, dynamics=False)
+    full.update(q, v)
+    kinematic.update(q, v)
+    np.testing.assert_allclose(kinematic.com, full.com, atol=1e-14)
+    np.testing.assert_allclose(kinematic.com_jacobian, full.com_jacobian, atol=1e-13)
+    for frame_id in (robot.feet["left"].sole_frame_id, robot.feet["right"].sole_frame_id, robot.waist_frame_id):
+        expected, obtained = full.frame(frame_id), kinematic.frame(frame_id)
+        np.testing.assert_allclose(obtained[0].homogeneous, expected[0].homogeneous, atol=1e-14)
+        np.testing.assert_allclose(obtained[1], expected[1], atol=1e-13)
+        np.testing.assert_allclose(obtained[2], expected[2], atol=1e-13)
+        assert np.all(np.isnan(obtained[3]))  # no drift without the dynamics pass
+    assert kinematic.mass_matrix is None and kinematic.centroidal_matrix is None

@@ -9,7 +9,7 @@ from robot.talos import FOOT_NAMES, load_talos
 from sim.standing_stance import flat_ground_stance
 
 
-def test_strict_priority_on_conflicting_talos_levels():
+def conflicting_case():
     robot = load_talos()
     stance = flat_ground_stance(robot)
     controller = IKController(robot)
@@ -27,6 +27,11 @@ def test_strict_priority_on_conflicting_talos_levels():
     controller.com_task.set_reference(com, np.zeros(3), np.zeros(3))
     controller.waist_task.set_reference(pin.exp3(np.array([0.0, 0.0, 0.5])), np.zeros(3), np.zeros(3))
     controller.posture_task.posture = q[7:] + 0.1
+    return controller, evaluation, q
+
+
+def test_strict_priority_on_conflicting_talos_levels():
+    controller, evaluation, q = conflicting_case()
     result = controller.formulation.solve(evaluation)
     levels = controller.formulation.last_levels
     # Residual of each level at its own optimum (cascade prefix) vs at the final solution.
@@ -42,3 +47,22 @@ def test_strict_priority_on_conflicting_talos_levels():
     # Joint velocity limits hold at every level.
     lower, upper = controller.formulation.joint_limits.velocity_bounds(q)
     assert np.all(result.x[6:] >= lower - 1e-4) and np.all(result.x[6:] <= upper + 1e-4)
+
+
+def test_kkt_shortcut_levels_match_the_qp_on_talos():
+    """Each level solved by its KKT check (``exact_shortcut``) reaches the QP's optimum: same residuals."""
+    controller, evaluation, q = conflicting_case()
+    shortcut = controller.formulation.solve(evaluation)
+    cascade = controller.formulation.cascade
+    cascade.exact_shortcut = False
+    full = controller.formulation.solve(evaluation)
+    assert full.qp_levels == [0, 1, 2, 3, 4] and len(shortcut.qp_levels) < 5
+    for k, level in enumerate(controller.formulation.last_levels):
+        np.testing.assert_allclose(
+            np.linalg.norm(level.residual(shortcut.level_solutions[k])),
+            np.linalg.norm(level.residual(full.level_solutions[k])),
+            atol=1e-4, rtol=1e-5,
+        )
+    lower, upper = controller.formulation.joint_limits.velocity_bounds(q)
+    # (to the cascade QP tolerance: its levels solved by ProxQP meet the bounds to 1e-5)
+    assert np.all(shortcut.x[6:] >= lower - 1e-5) and np.all(shortcut.x[6:] <= upper + 1e-5)

@@ -17,8 +17,35 @@ strict priority, while the inequalities hold at every level. The damping
 ``eps`` makes each level strictly convex (the smallest change of ``x``).
 Stacking equalities ``A_j x = A_j x*_j`` instead is equivalent in exact
 arithmetic but, with saturated joint limits, degenerate enough for ProxQP and
-OSQP to report infeasibility. The null spaces come from an SVD (rank tolerance
-``rank_tolerance`` relative to the largest singular value).
+OSQP to report infeasibility.
+
+Null spaces are nested: ``N_k = N_{k-1} Z_k`` with ``Z_k`` an orthonormal basis
+of the null space of the reduced rows ``A_k N_{k-1}`` (from their SVD, rank
+tolerance ``rank_tolerance`` relative to the Frobenius norm of ``A_k`` itself,
+so that rows the levels above already fixed count as rank 0); the
+product of orthonormal bases is orthonormal, and its span is the null space of
+``[A_0; ...; A_k]``. Each SVD is of one level's few rows, not of the stack.
+
+Active-set shortcut (``exact_shortcut``): the level's QP is strictly convex,
+so a point satisfying its KKT conditions is its unique optimum. Guessing which
+reduced inequality rows ``W`` are active (upper or lower bound), the
+equality-constrained problem
+
+    [H  C_W^T] [z]   [-g ]        H = N^T A^T A N + eps I,  g = -N^T A^T r,
+    [C_W  0  ] [y] = [d_W]        d_W the bounds of the rows of W
+
+is one linear solve; if ``z`` meets every reduced inequality and each multiplier
+``y`` has the sign of its bound (``>= 0`` on an upper, ``<= 0`` on a lower bound),
+the KKT conditions hold and ``z`` IS the QP optimum. With ``W`` empty (no bound
+active) this is the damped least-squares step, computed in the smaller of its
+primal or dual form, ``N^T A^T (A N N^T A^T + eps I)^{-1} r``. Two guesses are
+checked per level: the empty set, then the rows that step crosses joined with
+the level's active set at its previous solution; if neither passes, the QP
+solver is called (``qp_levels`` counts those levels) and its multipliers give
+the next previous set. The checks use
+``SHORTCUT_TOLERANCE`` (units of ``C x`` and of the multipliers), far inside the
+QP solver's own tolerance. This never iterates on the active set: it only
+verifies a guess, and the solver does the rest.
 
 A level below the first whose QP fails to converge leaves ``x`` unchanged (it
 is reported in ``failed_levels``); a failure of level 0 raises.
@@ -29,41 +56,188 @@ the same level's previous solution.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import lapack
 
 from control.solvers.quadratic_program import QPError, QPSolution, QuadraticProgram
 from control.tasks.task_rows import TaskRows
 
 ZERO_ROW = 1e-10  # norm below which a reduced inequality row constrains nothing
+SHORTCUT_TOLERANCE = 1e-12  # bound violation accepted from an unconstrained level optimum
 
 
 @dataclass
 class CascadeResult:
     x: np.ndarray
     level_solutions: list[np.ndarray]
-    solve_time: float  # s, summed over levels
+    solve_time: float  # s, summed over levels (the linear solve or the QP of each level)
     iterations: int
     failed_levels: list[int]  # levels below 0 whose QP did not converge (they left x unchanged)
+    qp_levels: list[int] = field(default_factory=list)  # levels solved by the QP solver (bounds active)
 
 
-def null_space(matrix: np.ndarray, rank_tolerance: float) -> np.ndarray:
-    """Orthonormal basis (n x (n - rank)) of the null space of ``matrix``."""
-    _, singular, rows = np.linalg.svd(matrix, full_matrices=True)
-    if singular.size == 0:
-        return np.eye(matrix.shape[1])
-    rank = int(np.sum(singular > rank_tolerance * singular[0]))
-    return rows[rank:].T
+def null_space(matrix: np.ndarray, rank_tolerance: float, scale: float | None = None) -> np.ndarray:
+    """Orthonormal basis (n x (n - rank)) of the null space of ``matrix`` (k x n).
+
+    Singular values at or below ``rank_tolerance * scale`` count as zero; ``scale``
+    defaults to the largest singular value of ``matrix``. A matrix of full row rank
+    (every diagonal entry of the R of its transpose's QR above that threshold) takes
+    the last ``n - k`` columns of the complete Q (LAPACK ``geqrf``/``orgqr``, half an SVD's
+    cost); any other goes through the SVD.
+    """
+    rows, columns = matrix.shape
+    if rows == 0:
+        return np.eye(columns)
+    if rows < columns and scale is not None:
+        factor, reflectors, _, info = lapack.dgeqrf(matrix.T)
+        if info == 0 and np.min(np.abs(np.diagonal(factor))) > rank_tolerance * scale:
+            padded = np.zeros((columns, columns), order="F")
+            padded[:, :rows] = factor
+            orthogonal, _, info = lapack.dorgqr(padded, reflectors, overwrite_a=1)
+            if info == 0:
+                return orthogonal[:, rows:]
+    _, singular, right = np.linalg.svd(matrix, full_matrices=True)
+    reference = singular[0] if scale is None else scale
+    rank = int(np.sum(singular > rank_tolerance * reference))
+    return right[rank:].T
+
+
+def symmetric_solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """``matrix^-1 vector`` for a symmetric positive definite ``matrix`` (LAPACK ``posv``, Cholesky)."""
+    _, solution, info = lapack.dposv(matrix, vector)
+    if info != 0:
+        return np.linalg.solve(matrix, vector)
+    return solution
+
+
+def unconstrained_minimiser(A: np.ndarray, residual: np.ndarray, damping: float) -> np.ndarray:
+    """``argmin 1/2 ||A z - r||^2 + 1/2 eps ||z||^2``, by the smaller of its two normal equations."""
+    rows, columns = A.shape
+    if rows < columns:
+        gram = A @ A.T
+        gram.flat[:: rows + 1] += damping
+        return A.T @ symmetric_solve(gram, residual)
+    gram = A.T @ A
+    gram.flat[:: columns + 1] += damping
+    return symmetric_solve(gram, A.T @ residual)
+
+
+@dataclass
+class ReducedLevel:
+    """One level in its null-space coordinates: ``1/2 ||A z - r||^2 + 1/2 eps ||z||^2``, ``l <= R z <= u``.
+
+    ``R``, ``l``, ``u`` hold every inequality row (unscaled); ``kept`` marks those that constrain ``z``.
+    """
+
+    A: np.ndarray
+    residual: np.ndarray
+    damping: float
+    rows: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    kept: np.ndarray
+
+    def feasible(self, z: np.ndarray) -> bool:
+        moved = self.rows[self.kept] @ z
+        return bool(
+            np.all(moved >= self.lower[self.kept] - SHORTCUT_TOLERANCE)
+            and np.all(moved <= self.upper[self.kept] + SHORTCUT_TOLERANCE)
+        )
+
+    def shortcut(self, previous: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, tuple] | None:
+        """The optimum and its active set if one of two guesses passes the KKT check, else None.
+
+        First guess: no active row (the damped least-squares step). Second: the rows of
+        ``previous`` (the level's last active set) joined with those the first step crosses,
+        each at the bound it crosses.
+        """
+        z = unconstrained_minimiser(self.A, self.residual, self.damping)
+        moved = self.rows @ z
+        above = self.kept & (moved > self.upper + SHORTCUT_TOLERANCE)
+        below = self.kept & (moved < self.lower - SHORTCUT_TOLERANCE)
+        if not (np.any(above) or np.any(below)):
+            return z, NO_ACTIVE_ROW  # KKT with every multiplier zero
+        side = np.zeros(self.rows.shape[0], dtype=int)  # +1 upper, -1 lower bound
+        side[previous[0]] = np.where(previous[1], 1, -1)
+        side[above], side[below] = 1, -1
+        indices = np.flatnonzero(side)
+        guess = (indices, side[indices] > 0)
+        z = self.kkt_point(*guess)
+        return None if z is None else (z, guess)
+
+    def kkt_point(self, indices: np.ndarray, at_upper: np.ndarray) -> np.ndarray | None:
+        """The optimum if the rows ``indices`` (at their upper bound where ``at_upper``, else lower)
+        are exactly the active set, by one KKT solve and its check; None if that guess is wrong."""
+        if not np.all(self.kept[indices]):
+            return None
+        m = self.A.shape[1]
+        count = indices.size
+        matrix = np.zeros((m + count, m + count))
+        matrix[:m, :m] = self.A.T @ self.A
+        matrix.flat[: (m + count) * m : m + count + 1] += self.damping
+        constrained = self.rows[indices]
+        matrix[m:, :m] = constrained
+        matrix[:m, m:] = constrained.T
+        right = np.concatenate([self.A.T @ self.residual, np.where(at_upper, self.upper[indices], self.lower[indices])])
+        try:
+            solution = np.linalg.solve(matrix, right)
+        except np.linalg.LinAlgError:
+            return None  # dependent active rows: leave it to the QP solver
+        z, multipliers = solution[:m], solution[m:]
+        # H z + g + C_W^T y = 0 with y >= 0 on upper bounds and y <= 0 on lower bounds.
+        signed = np.where(at_upper, multipliers, -multipliers)
+        if not (np.all(np.isfinite(solution)) and np.all(signed >= -SHORTCUT_TOLERANCE) and self.feasible(z)):
+            return None
+        return z
+
+    def program(self) -> QuadraticProgram:
+        # Unit rows: joints almost fixed by the levels above leave rows of norm ~1e-5,
+        # which ProxQP's equilibration handles badly. Rows of norm ~0 constrain nothing.
+        kept = self.kept
+        scale = 1.0 / np.linalg.norm(self.rows[kept], axis=1)
+        m = self.A.shape[1]
+        hessian = self.A.T @ self.A
+        hessian.flat[:: m + 1] += self.damping
+        return QuadraticProgram(
+            hessian=hessian,
+            gradient=-self.A.T @ self.residual,
+            equality_matrix=np.zeros((0, m)),
+            equality_vector=np.zeros(0),
+            inequality_matrix=self.rows[kept] * scale[:, None],
+            inequality_lower=self.lower[kept] * scale,
+            inequality_upper=self.upper[kept] * scale,
+        )
+
+
+NO_ACTIVE_ROW = (np.zeros(0, dtype=int), np.zeros(0, dtype=bool))
+
+
+def active_rows(level: ReducedLevel, solution: QPSolution) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (indices into all inequality rows) with a non-zero multiplier in a QP solution, and their side."""
+    kept = np.flatnonzero(level.kept)
+    multipliers = solution.inequality_multipliers
+    active = np.abs(multipliers) > SHORTCUT_TOLERANCE
+    return kept[active], multipliers[active] > 0.0  # proxsuite and OSQP: z > 0 on an upper bound
 
 
 class LexicographicCascade:
-    def __init__(self, solver_factory: Callable[[], object], damping: float = 1e-6, rank_tolerance: float = 1e-9):
+    def __init__(
+        self,
+        solver_factory: Callable[[], object],
+        damping: float = 1e-6,
+        rank_tolerance: float = 1e-9,
+        exact_shortcut: bool = True,
+    ):
         self.solver_factory = solver_factory
         self.damping = damping
         self.rank_tolerance = rank_tolerance
+        self.exact_shortcut = exact_shortcut
         self._solvers: list = []
+        self._active: list[tuple[np.ndarray, np.ndarray]] = []
 
     def solve(
         self,
@@ -75,56 +249,57 @@ class LexicographicCascade:
         n = levels[0].matrix.shape[1]
         while len(self._solvers) < len(levels):
             self._solvers.append(self.solver_factory())
+            self._active.append(NO_ACTIVE_ROW)
         x = np.zeros(n)
         basis = np.eye(n)
-        stacked: list[np.ndarray] = []
         level_solutions: list[np.ndarray] = []
         failed_levels: list[int] = []
+        qp_levels: list[int] = []
         total_time, iterations = 0.0, 0
-        for solver, level in zip(self._solvers, levels):
+        last = len(levels) - 1
+        for k, (solver, level) in enumerate(zip(self._solvers, levels)):
             if basis.shape[1] == 0:
                 level_solutions.append(x.copy())  # no freedom left: the level cannot act
                 continue
             A = level.matrix @ basis
-            b = level.target - level.matrix @ x
-            m = basis.shape[1]
             reduced = inequality_matrix @ basis
             # x*_{k-1} meets the bounds only to the solver's tolerance; rows that the higher
             # levels fixed (C N ~ 0) must not read as "0 >= 1e-12": keep z = 0 inside.
-            lower = np.minimum(inequality_lower - inequality_matrix @ x, 0.0)
-            upper = np.maximum(inequality_upper - inequality_matrix @ x, 0.0)
-            # Unit rows: joints almost fixed by the levels above leave rows of norm ~1e-5,
-            # which ProxQP's equilibration handles badly. Rows of norm ~0 constrain nothing.
-            norms = np.linalg.norm(reduced, axis=1)
-            kept = norms > ZERO_ROW
-            scale = 1.0 / norms[kept]
-            program = QuadraticProgram(
-                hessian=A.T @ A + self.damping * np.eye(m),
-                gradient=-A.T @ b,
-                equality_matrix=np.zeros((0, m)),
-                equality_vector=np.zeros(0),
-                inequality_matrix=reduced[kept] * scale[:, None],
-                inequality_lower=lower[kept] * scale,
-                inequality_upper=upper[kept] * scale,
+            values = inequality_matrix @ x
+            problem = ReducedLevel(
+                A=A,
+                residual=level.target - level.matrix @ x,
+                damping=self.damping,
+                rows=reduced,
+                lower=np.minimum(inequality_lower - values, 0.0),
+                upper=np.maximum(inequality_upper - values, 0.0),
+                kept=np.einsum("ij,ij->i", reduced, reduced) > ZERO_ROW**2,
             )
-            try:
-                solution: QPSolution = solver.solve(program)
-            except QPError:
-                if not level_solutions:
-                    raise
-                # A lower level that does not converge (a degenerate null space with saturated
-                # limits) leaves x*_{k-1}: feasible, and every higher level kept exactly.
-                failed_levels.append(len(level_solutions))
-                level_solutions.append(x.copy())
-                stacked.append(level.matrix)
-                if level is not levels[-1]:
-                    basis = null_space(np.vstack(stacked), self.rank_tolerance)
-                continue
-            x = x + basis @ solution.x
-            total_time += solution.solve_time
-            iterations += solution.iterations
+            start = time.perf_counter()
+            step = None
+            if self.exact_shortcut:
+                found = problem.shortcut(self._active[k])
+                if found is not None:
+                    step, self._active[k] = found
+            if step is None:
+                qp_levels.append(k)
+                try:
+                    solution: QPSolution = solver.solve(problem.program())
+                except QPError:
+                    if not level_solutions:
+                        raise
+                    # A lower level that does not converge (a degenerate null space with saturated
+                    # limits) leaves x*_{k-1}: feasible, and every higher level kept exactly.
+                    failed_levels.append(k)
+                    step = np.zeros(basis.shape[1])
+                else:
+                    step = solution.x
+                    iterations += solution.iterations
+                    self._active[k] = active_rows(problem, solution)
+            total_time += time.perf_counter() - start
+            x = x + basis @ step
             level_solutions.append(x.copy())
-            stacked.append(level.matrix)
-            if level is not levels[-1]:
-                basis = null_space(np.vstack(stacked), self.rank_tolerance)
-        return CascadeResult(x, level_solutions, total_time, iterations, failed_levels)
+            if k < last:
+                scale = float(np.linalg.norm(level.matrix))  # Frobenius: no second SVD
+                basis = basis @ null_space(A, self.rank_tolerance, scale)
+        return CascadeResult(x, level_solutions, total_time, iterations, failed_levels, qp_levels)
