@@ -79,7 +79,11 @@ def test_proxsuite_and_osqp_agree(swing_foot):
     torques = problem.formulation.torques(problem.evaluation, second_qp.x[:38], forces)
     np.testing.assert_allclose(first.acceleration, second_qp.x[:38], atol=1e-6)
     np.testing.assert_allclose(first.torques, torques, atol=1e-6)
-    assert program.dimensions == (38 + 2 * FORCE_SIZE, 18, 2 * 21 + 64)
+    # A foot without contact has no force variables (its forces are zero, not pinned by rows).
+    active = 1 if swing_foot else 2
+    assert program.dimensions == (38 + active * FORCE_SIZE, 18, active * 21 + 64)
+    if swing_foot:
+        assert np.all(first.forces[swing_foot] == 0.0)
 
 
 def test_joint_bounds_inconsistent_with_the_contacts_are_dropped_for_that_step_and_counted():
@@ -118,6 +122,7 @@ def test_torque_limits_no_motion_can_meet_are_dropped_last_and_counted():
     solution = problem.solve(q, v)
     assert formulation.relaxed_solves == 1 and formulation.unbounded_torque_solves == 1
     program = formulation.last_program
-    x = np.concatenate([solution.acceleration, solution.forces["left"], solution.forces["right"]])
+    assert np.all(solution.forces["right"] == 0.0)  # the swing foot has no force variables
+    x = np.concatenate([solution.acceleration, solution.forces["left"]])
     np.testing.assert_allclose(program.equality_matrix @ x, program.equality_vector, atol=1e-7)
     assert np.max(np.abs(solution.torques)) > 1.0  # the plant saturates them, and logs it

@@ -63,16 +63,23 @@ class RigidContact:
             raise ContactError(f"contact {self.name}: friction coefficient must be positive")
         if not 0.0 <= self.minimum_normal_force <= self.maximum_normal_force:
             raise ContactError(f"contact {self.name}: need 0 <= f_min <= f_max")
+        self._generator = np.zeros((6, FORCE_SIZE))
+        self._generator[:3] = np.tile(np.eye(3), CORNER_COUNT)
+        self._rows_rotation: np.ndarray | None = None
+        self._rows = np.zeros((INEQUALITY_ROWS, FORCE_SIZE))
 
     # -- geometry -----------------------------------------------------------------------------
     def wrench_generator(self, placement: pin.SE3) -> np.ndarray:
         """``G`` (6x12): corner forces (world) -> wrench at the sole origin (world)."""
         offsets = self.corners @ placement.rotation.T
-        generator = np.zeros((6, FORCE_SIZE))
-        for i, r in enumerate(offsets):
-            generator[:3, 3 * i : 3 * i + 3] = np.eye(3)
-            generator[3:, 3 * i : 3 * i + 3] = pin.skew(r)
-        return generator
+        generator = self._generator
+        # Moment rows: the cross-product matrix [r_i]x of each corner offset.
+        x, y, z = offsets[:, 0], offsets[:, 1], offsets[:, 2]
+        moment = generator[3:].reshape(3, CORNER_COUNT, 3)  # (row, corner, column) view
+        moment[0, :, 1], moment[0, :, 2] = -z, y
+        moment[1, :, 0], moment[1, :, 2] = z, -x
+        moment[2, :, 0], moment[2, :, 1] = -y, x
+        return generator.copy()
 
     def force_jacobian_transpose(self, evaluation: RobotEvaluation) -> np.ndarray:
         """``J^T G`` (38x12): corner forces -> generalised forces."""
@@ -90,18 +97,11 @@ class RigidContact:
     def force_inequalities(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(C, l, u)`` with ``l <= C f <= u`` (21 rows), in the frame of ``reference``."""
         rotation = self.reference.rotation
-        tangent_1, tangent_2, normal = rotation[:, 0], rotation[:, 1], rotation[:, 2]
-        mu = self.friction_coefficient
-        rows = np.zeros((INEQUALITY_ROWS, FORCE_SIZE))
+        if self._rows_rotation is None or not np.array_equal(rotation, self._rows_rotation):
+            self._rows = self._force_rows(rotation)  # the same stance sole gives the same rows
+            self._rows_rotation = rotation.copy()
         lower = np.full(INEQUALITY_ROWS, -np.inf)
         upper = np.zeros(INEQUALITY_ROWS)
-        for i in range(CORNER_COUNT):
-            block = slice(3 * i, 3 * i + 3)
-            for k, (sign, tangent) in enumerate(((1, tangent_1), (-1, tangent_1), (1, tangent_2), (-1, tangent_2))):
-                rows[4 * i + k, block] = sign * tangent - mu * normal
-            normal_row = 4 * CORNER_COUNT + i
-            rows[normal_row, block] = normal
-            rows[-1, block] = normal
         if self.active:
             maximum = self.maximum_normal_force * self.ramp_factor
             minimum = min(self.minimum_normal_force, maximum)
@@ -112,7 +112,14 @@ class RigidContact:
             # Off: every normal component is zero, so the pyramid forces the tangential ones to zero.
             lower[4 * CORNER_COUNT :] = 0.0
             upper[4 * CORNER_COUNT :] = 0.0
-        return rows, lower, upper
+        return self._rows.copy(), lower, upper
+
+    def _force_rows(self, rotation: np.ndarray) -> np.ndarray:
+        """Pyramid rows ``(+-t_k - mu n) . f_i`` (16), corner normals ``n . f_i`` (4), total ``n . sum f_i`` (1)."""
+        tangent_1, tangent_2, normal = rotation[:, 0], rotation[:, 1], rotation[:, 2]
+        faces = np.array([tangent_1, -tangent_1, tangent_2, -tangent_2]) - self.friction_coefficient * normal
+        corners = np.eye(CORNER_COUNT)
+        return np.vstack([np.kron(corners, faces), np.kron(corners, normal), np.tile(normal, CORNER_COUNT)])
 
     def schedule(self, time: float, intervals: np.ndarray) -> None:
         """Set ``active`` and ``ramp_factor`` from the planned stance intervals [start, end) (s)."""

@@ -1,15 +1,17 @@
 """Task-space inverse dynamics as one weighted QP (controllers 2 and 3, section III-B).
 
 Unknowns ``x = [dv (38), f_left (12), f_right (12)]``: the generalised
-acceleration and the four corner forces (world, N) of each sole.
+acceleration and the four corner forces (world, N) of each sole in contact. A
+foot without contact has all its forces zero; its 12 variables are then left
+out of the QP rather than pinned to 0 by 21 rows (the same optimum, with a
+smaller KKT system): 62 variables in double support, 50 in single support.
 
 Hard constraints (priority 0):
 - floating-base rows of the dynamics ``M_u dv + h_u = (J_c^T G f)_u``
   (the actuated rows only define ``tau`` afterwards, so they are not constrained);
 - for each foot, 6 rows: the contact acceleration constraint when it is in
   contact, otherwise its SE(3) tracking task ``J dv = a* + K_p e + K_d de - dJ v``;
-- contact forces: friction pyramids and normal bounds (``RigidContact``), all
-  forces zero for a foot without contact;
+- contact forces: friction pyramids and normal bounds (``RigidContact``);
 - joint acceleration bounds from the position and velocity limits, and the torque
   limits ``|tau| <= tau_max`` with ``tau = M_a dv + h_a - (J_c^T G f)_a``.
 
@@ -19,7 +21,16 @@ tiny regularisations that make the QP strictly convex (the internal forces of
 double support are otherwise free).
 
 Torques: ``tau = (M dv + h - J_c^T G f)[6:]`` (N m), so that the full rigid-body
-dynamics ``M dv + h = S^T tau + J_c^T f`` holds at the solution.
+dynamics ``M dv + h = S^T tau + J_c^T f`` holds at the solution. Infinite torque
+limits (the position scheme, whose torques are only a feed-forward) leave no
+torque rows at all.
+
+The matrices are assembled into buffers allocated once per set of contacts
+(their constant blocks, the zero blocks and the identity of the joint bounds,
+written once); the ``QuadraticProgram`` a build returns views them and is valid
+until the next build with the same contacts.
+The weighted cost is one product ``H_dv = W^T W``, ``g_dv = -W^T w`` of the stacked
+rows ``W = [sqrt(w_i) A_i]``, ``w = [sqrt(w_i) b_i]``.
 
 Joint acceleration bounds and torque limits are the hard rows that a measured
 state can make inconsistent with the contact and foot rows: a foot impact that
@@ -39,7 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from control.contacts.rigid_contact import FORCE_SIZE, RigidContact
+from control.contacts.rigid_contact import FORCE_SIZE, INEQUALITY_ROWS, RigidContact
 from control.robot_evaluation import RobotEvaluation
 from control.solvers.quadratic_program import QPError, QPSolution, QuadraticProgram
 from control.tasks.joint_limits import JointLimitBounds
@@ -59,6 +70,23 @@ class InverseDynamicsSolution:
     forces: dict[str, np.ndarray]  # foot -> (12,) corner forces, world
     torques: np.ndarray  # (32,)
     qp: QPSolution
+
+
+@dataclass
+class Layout:
+    """Buffers and row blocks of the QP for one set of active contacts (indices into ``contacts``)."""
+
+    active: tuple[int, ...]
+    force_map: np.ndarray  # J_c^T G of the active contacts (38, 12 k)
+    hessian: np.ndarray
+    gradient: np.ndarray
+    equality_matrix: np.ndarray
+    equality_vector: np.ndarray
+    inequality_matrix: np.ndarray
+    inequality_lower: np.ndarray
+    inequality_upper: np.ndarray
+    bound_rows: slice
+    torque_rows: slice
 
 
 class AccelerationFormulation:
@@ -83,67 +111,105 @@ class AccelerationFormulation:
         self.solver = solver
         self.force_regularisation = force_regularisation
         self.acceleration_regularisation = acceleration_regularisation
-        self.variable_count = NV + FORCE_SIZE * len(self.contacts)
+        self.variable_count = NV + FORCE_SIZE * len(self.contacts)  # with every contact active
         self.last_program: QuadraticProgram | None = None
         self.relaxed_solves = 0  # steps solved again without the joint acceleration bounds
         self.unbounded_torque_solves = 0  # of which also without the torque limits
         self.last_solve_relaxed = False
-        self._force_map = np.zeros((NV, self.variable_count - NV))
+        self._layouts: dict[tuple[int, ...], Layout] = {}
+        self._layout: Layout | None = None
+        self._regularisation = self.acceleration_regularisation * np.eye(NV)
+        self._weighted_rows: np.ndarray | None = None  # stacked sqrt(w_i) A_i, sized at the first build
+        self._weighted_targets: np.ndarray | None = None
+
+    def _allocate(self, active: tuple[int, ...]) -> Layout:
+        nc, nf = len(self.contacts), FORCE_SIZE * len(active)
+        n = NV + nf
+        force_rows = INEQUALITY_ROWS * len(active)
+        torque_rows = NV - 6 if np.any(np.isfinite(self.torque_limits)) else 0
+        bound_rows = slice(force_rows, force_rows + NV - 6)
+        rows = force_rows + NV - 6 + torque_rows
+        layout = Layout(
+            active=active,
+            force_map=np.zeros((NV, nf)),
+            hessian=np.zeros((n, n)),
+            gradient=np.zeros(n),
+            equality_matrix=np.zeros((6 + 6 * nc, n)),
+            equality_vector=np.zeros(6 + 6 * nc),
+            inequality_matrix=np.zeros((rows, n)),
+            inequality_lower=np.zeros(rows),
+            inequality_upper=np.zeros(rows),
+            bound_rows=bound_rows,
+            torque_rows=slice(bound_rows.stop, bound_rows.stop + torque_rows),
+        )
+        layout.inequality_matrix[bound_rows, 6:NV] = np.eye(NV - 6)
+        layout.hessian[NV:, NV:] = self.force_regularisation * np.eye(nf)
+        return layout
 
     def build(self, evaluation: RobotEvaluation) -> QuadraticProgram:
-        n, nf = self.variable_count, self.variable_count - NV
+        active = tuple(k for k, contact in enumerate(self.contacts) if contact.active)
+        layout = self._layouts.get(active)
+        if layout is None:
+            layout = self._layouts[active] = self._allocate(active)
+        self._layout = layout
         M, h = evaluation.mass_matrix, evaluation.nonlinear_effects
-        force_map = self._force_map  # J_c^T G, (38, nf)
-        equality_rows, equality_values = [], []
-        force_rows, force_lower, force_upper = [], [], []
+        force_map = layout.force_map  # J_c^T G, (38, nf)
+        equality_matrix, equality_vector = layout.equality_matrix, layout.equality_vector
+        inequality_matrix = layout.inequality_matrix
+        lower, upper = layout.inequality_lower, layout.inequality_upper
         for k, (contact, foot_task) in enumerate(zip(self.contacts, self.foot_tasks)):
-            columns = slice(FORCE_SIZE * k, FORCE_SIZE * (k + 1))
-            force_map[:, columns] = contact.force_jacobian_transpose(evaluation)
             if contact.active:
                 jacobian, target = contact.acceleration_constraint(evaluation)
             else:
                 rows = foot_task.acceleration_rows(evaluation)
                 jacobian, target = rows.matrix, rows.target
-            row = np.zeros((6, n))
-            row[:, :NV] = jacobian
-            equality_rows.append(row)
-            equality_values.append(target)
-            C, lower, upper = contact.force_inequalities()
-            block = np.zeros((C.shape[0], n))
-            block[:, NV + columns.start : NV + columns.stop] = C
-            force_rows.append(block)
-            force_lower.append(lower)
-            force_upper.append(upper)
-        dynamics = np.hstack([M[:6], -force_map[:6]])
-        equality_matrix = np.vstack([dynamics, *equality_rows])
-        equality_vector = np.concatenate([-h[:6], *equality_values])
+            equality_matrix[6 + 6 * k : 12 + 6 * k, :NV] = jacobian
+            equality_vector[6 + 6 * k : 12 + 6 * k] = target
+        for position, k in enumerate(active):
+            contact = self.contacts[k]
+            columns = slice(FORCE_SIZE * position, FORCE_SIZE * (position + 1))
+            force_map[:, columns] = contact.force_jacobian_transpose(evaluation)
+            C, force_lower, force_upper = contact.force_inequalities()
+            block = slice(INEQUALITY_ROWS * position, INEQUALITY_ROWS * (position + 1))
+            inequality_matrix[block, NV + columns.start : NV + columns.stop] = C
+            lower[block], upper[block] = force_lower, force_upper
+        equality_matrix[:6, :NV] = M[:6]
+        np.negative(force_map[:6], out=equality_matrix[:6, NV:])
+        np.negative(h[:6], out=equality_vector[:6])
 
         # Joint acceleration bounds and torque limits.
-        acceleration_lower, acceleration_upper = self.joint_limits.acceleration_bounds(evaluation.q, evaluation.v)
-        bound_rows = np.zeros((NV - 6, n))
-        bound_rows[:, 6:NV] = np.eye(NV - 6)
-        torque_rows = np.hstack([M[6:], -force_map[6:]])
-        inequality_matrix = np.vstack([*force_rows, bound_rows, torque_rows])
-        inequality_lower = np.concatenate([*force_lower, acceleration_lower, -self.torque_limits - h[6:]])
-        inequality_upper = np.concatenate([*force_upper, acceleration_upper, self.torque_limits - h[6:]])
+        bounds = layout.bound_rows
+        lower[bounds], upper[bounds] = self.joint_limits.acceleration_bounds(evaluation.q, evaluation.v)
+        torques = layout.torque_rows
+        if torques.stop > torques.start:
+            inequality_matrix[torques, :NV] = M[6:]
+            np.negative(force_map[6:], out=inequality_matrix[torques, NV:])
+            np.subtract(-self.torque_limits, h[6:], out=lower[torques])
+            np.subtract(self.torque_limits, h[6:], out=upper[torques])
 
-        hessian = np.zeros((n, n))
-        gradient = np.zeros(n)
-        for weighted in self.weighted_tasks:
-            rows = weighted.task.acceleration_rows(evaluation)
-            A = rows.matrix
-            hessian[:NV, :NV] += weighted.weight * (A.T @ A)
-            gradient[:NV] -= weighted.weight * (A.T @ rows.target)
-        hessian[:NV, :NV] += self.acceleration_regularisation * np.eye(NV)
-        hessian[NV:, NV:] += self.force_regularisation * np.eye(nf)
-        program = QuadraticProgram(
-            hessian, gradient, equality_matrix, equality_vector, inequality_matrix, inequality_lower, inequality_upper
-        )
+        rows = [(weighted.task.acceleration_rows(evaluation), weighted.weight) for weighted in self.weighted_tasks]
+        if self._weighted_rows is None:
+            count = sum(r.matrix.shape[0] for r, _ in rows)
+            self._weighted_rows, self._weighted_targets = np.zeros((count, NV)), np.zeros(count)
+        stacked, targets = self._weighted_rows, self._weighted_targets
+        start = 0
+        for task_rows, weight in rows:
+            stop = start + task_rows.matrix.shape[0]
+            root = np.sqrt(weight)
+            np.multiply(task_rows.matrix, root, out=stacked[start:stop])
+            np.multiply(task_rows.target, root, out=targets[start:stop])
+            start = stop
+        hessian, gradient = layout.hessian, layout.gradient
+        np.matmul(stacked.T, stacked, out=hessian[:NV, :NV])
+        hessian[:NV, :NV] += self._regularisation
+        np.matmul(stacked.T, -targets, out=gradient[:NV])
+        program = QuadraticProgram(hessian, gradient, equality_matrix, equality_vector, inequality_matrix, lower, upper)
         self.last_program = program
         return program
 
     def torques(self, evaluation: RobotEvaluation, acceleration: np.ndarray, forces: np.ndarray) -> np.ndarray:
-        generalised = evaluation.mass_matrix @ acceleration + evaluation.nonlinear_effects - self._force_map @ forces
+        """``(M dv + h - J_c^T G f)[6:]`` with ``f`` the forces of the contacts active at the last build."""
+        generalised = evaluation.mass_matrix @ acceleration + evaluation.nonlinear_effects - self._layout.force_map @ forces
         return generalised[6:]
 
     def solve(self, evaluation: RobotEvaluation, program: QuadraticProgram | None = None) -> InverseDynamicsSolution:
@@ -167,20 +233,23 @@ class AccelerationFormulation:
             self.last_solve_relaxed = True
         acceleration = solution.x[:NV]
         forces = solution.x[NV:]
-        named = {c.name: forces[FORCE_SIZE * k : FORCE_SIZE * (k + 1)] for k, c in enumerate(self.contacts)}
+        named = {contact.name: np.zeros(FORCE_SIZE) for contact in self.contacts}
+        for position, k in enumerate(self._layout.active):
+            named[self.contacts[k].name] = forces[FORCE_SIZE * position : FORCE_SIZE * (position + 1)]
         return InverseDynamicsSolution(acceleration, named, self.torques(evaluation, acceleration, forces), solution)
 
     def without_joint_bounds(self, program: QuadraticProgram, torque_limits: bool = False) -> QuadraticProgram:
-        """``program`` with its joint acceleration rows (and the torque rows) unbounded (same sizes)."""
-        end = program.dimensions[2] if torque_limits else program.dimensions[2] - (NV - 6)
-        rows = slice(program.dimensions[2] - 2 * (NV - 6), end)
+        """``program`` (of the last build) with its joint acceleration rows (and the torque rows) unbounded."""
         lower, upper = program.inequality_lower.copy(), program.inequality_upper.copy()
-        lower[rows], upper[rows] = -np.inf, np.inf
+        layout = self._layout
+        lower[layout.bound_rows], upper[layout.bound_rows] = -np.inf, np.inf
+        if torque_limits:
+            lower[layout.torque_rows], upper[layout.torque_rows] = -np.inf, np.inf
         return QuadraticProgram(
             program.hessian, program.gradient, program.equality_matrix, program.equality_vector,
             program.inequality_matrix, lower, upper,
         )
 
     def force_map(self) -> np.ndarray:
-        """``J_c^T G`` (38 x nf) of the last build."""
-        return self._force_map.copy()
+        """``J_c^T G`` (38 x 12 k) of the k contacts active at the last build."""
+        return self._layout.force_map.copy()
