@@ -22,6 +22,7 @@ to zero over ``ramp_duration`` before removal; while off, every force is bound t
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -67,6 +68,8 @@ class RigidContact:
         self._generator[:3] = np.tile(np.eye(3), CORNER_COUNT)
         self._rows_rotation: np.ndarray | None = None
         self._rows = np.zeros((INEQUALITY_ROWS, FORCE_SIZE))
+        self._intervals_source = None
+        self._intervals: list[tuple[float, float]] = []
 
     # -- geometry -----------------------------------------------------------------------------
     def wrench_generator(self, placement: pin.SE3) -> np.ndarray:
@@ -123,14 +126,16 @@ class RigidContact:
 
     def schedule(self, time: float, intervals: np.ndarray) -> None:
         """Set ``active`` and ``ramp_factor`` from the planned stance intervals [start, end) (s)."""
+        if intervals is not self._intervals_source:  # the same array every step: convert it once
+            self._intervals = [(float(start), float(end)) for start, end in np.asarray(intervals).reshape(-1, 2)]
+            self._intervals_source = intervals
         self.active, self.ramp_factor = False, 0.0
-        for start, end in np.asarray(intervals).reshape(-1, 2):
+        for start, end in self._intervals:
             if start - 1e-9 <= time < end - 1e-9:
                 self.active = True
-                rise = (time - start) / self.ramp_duration if np.isfinite(start) else np.inf
-                fall = (end - time) / self.ramp_duration if np.isfinite(end) else np.inf
-                self.ramp_factor = float(np.clip(min(rise, fall), 0.0, 1.0))
+                rise = (time - start) / self.ramp_duration if math.isfinite(start) else math.inf
+                fall = (end - time) / self.ramp_duration if math.isfinite(end) else math.inf
                 # The initial stance (starting at the beginning of the run) carries load at once.
-                if start <= 1e-9:
-                    self.ramp_factor = float(np.clip(fall, 0.0, 1.0))
+                ramp = fall if start <= 1e-9 else min(rise, fall)
+                self.ramp_factor = min(max(ramp, 0.0), 1.0)
                 return

@@ -20,6 +20,8 @@ from control.tasks.task_rows import TaskRows
 
 
 def stack_rows(name: str, rows: Sequence[TaskRows]) -> TaskRows:
+    if len(rows) == 1:
+        return TaskRows(name, rows[0].matrix, rows[0].target)
     return TaskRows(name, np.vstack([r.matrix for r in rows]), np.concatenate([r.target for r in rows]))
 
 

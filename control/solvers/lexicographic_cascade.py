@@ -141,12 +141,12 @@ class ReducedLevel:
     upper: np.ndarray
     kept: np.ndarray
 
-    def feasible(self, z: np.ndarray) -> bool:
-        moved = self.rows[self.kept] @ z
-        return bool(
-            np.all(moved >= self.lower[self.kept] - SHORTCUT_TOLERANCE)
-            and np.all(moved <= self.upper[self.kept] + SHORTCUT_TOLERANCE)
-        )
+    def excess(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``R z`` and by how much each constraining row leaves its bounds (<= 0 inside; -inf if not kept)."""
+        moved = self.rows @ z
+        excess = np.maximum(moved - self.upper, self.lower - moved)
+        excess[~self.kept] = -np.inf
+        return moved, excess
 
     def shortcut(self, previous: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, tuple] | None:
         """The optimum and its active set if one of two guesses passes the KKT check, else None.
@@ -156,14 +156,13 @@ class ReducedLevel:
         each at the bound it crosses.
         """
         z = unconstrained_minimiser(self.A, self.residual, self.damping)
-        moved = self.rows @ z
-        above = self.kept & (moved > self.upper + SHORTCUT_TOLERANCE)
-        below = self.kept & (moved < self.lower - SHORTCUT_TOLERANCE)
-        if not (np.any(above) or np.any(below)):
+        moved, excess = self.excess(z)
+        crossing = excess > SHORTCUT_TOLERANCE
+        if not crossing.any():
             return z, NO_ACTIVE_ROW  # KKT with every multiplier zero
         side = np.zeros(self.rows.shape[0], dtype=int)  # +1 upper, -1 lower bound
         side[previous[0]] = np.where(previous[1], 1, -1)
-        side[above], side[below] = 1, -1
+        side[crossing] = np.where(moved[crossing] > self.upper[crossing], 1, -1)
         indices = np.flatnonzero(side)
         guess = (indices, side[indices] > 0)
         z = self.kkt_point(*guess)
@@ -172,7 +171,7 @@ class ReducedLevel:
     def kkt_point(self, indices: np.ndarray, at_upper: np.ndarray) -> np.ndarray | None:
         """The optimum if the rows ``indices`` (at their upper bound where ``at_upper``, else lower)
         are exactly the active set, by one KKT solve and its check; None if that guess is wrong."""
-        if not np.all(self.kept[indices]):
+        if not self.kept[indices].all():
             return None
         m = self.A.shape[1]
         count = indices.size
@@ -183,16 +182,15 @@ class ReducedLevel:
         matrix[m:, :m] = constrained
         matrix[:m, m:] = constrained.T
         right = np.concatenate([self.A.T @ self.residual, np.where(at_upper, self.upper[indices], self.lower[indices])])
-        try:
-            solution = np.linalg.solve(matrix, right)
-        except np.linalg.LinAlgError:
+        _, _, solution, info = lapack.dgesv(matrix, right)
+        if info != 0:
             return None  # dependent active rows: leave it to the QP solver
         z, multipliers = solution[:m], solution[m:]
         # H z + g + C_W^T y = 0 with y >= 0 on upper bounds and y <= 0 on lower bounds.
         signed = np.where(at_upper, multipliers, -multipliers)
-        if not (np.all(np.isfinite(solution)) and np.all(signed >= -SHORTCUT_TOLERANCE) and self.feasible(z)):
+        if not (np.isfinite(solution).all() and signed.min() >= -SHORTCUT_TOLERANCE):
             return None
-        return z
+        return z if self.excess(z)[1].max() <= SHORTCUT_TOLERANCE else None
 
     def program(self) -> QuadraticProgram:
         # Unit rows: joints almost fixed by the levels above leave rows of norm ~1e-5,
@@ -251,7 +249,7 @@ class LexicographicCascade:
             self._solvers.append(self.solver_factory())
             self._active.append(NO_ACTIVE_ROW)
         x = np.zeros(n)
-        basis = np.eye(n)
+        basis = np.eye(n)  # N_{k-1}, orthonormal
         level_solutions: list[np.ndarray] = []
         failed_levels: list[int] = []
         qp_levels: list[int] = []
@@ -261,14 +259,16 @@ class LexicographicCascade:
             if basis.shape[1] == 0:
                 level_solutions.append(x.copy())  # no freedom left: the level cannot act
                 continue
-            A = level.matrix @ basis
-            reduced = inequality_matrix @ basis
+            if k == 0:  # N = I, x = 0
+                A, reduced, values, residual = level.matrix, inequality_matrix, np.zeros(len(inequality_lower)), level.target
+            else:
+                A, reduced = level.matrix @ basis, inequality_matrix @ basis
+                values, residual = inequality_matrix @ x, level.target - level.matrix @ x
             # x*_{k-1} meets the bounds only to the solver's tolerance; rows that the higher
             # levels fixed (C N ~ 0) must not read as "0 >= 1e-12": keep z = 0 inside.
-            values = inequality_matrix @ x
             problem = ReducedLevel(
                 A=A,
-                residual=level.target - level.matrix @ x,
+                residual=residual,
                 damping=self.damping,
                 rows=reduced,
                 lower=np.minimum(inequality_lower - values, 0.0),
@@ -297,9 +297,10 @@ class LexicographicCascade:
                     iterations += solution.iterations
                     self._active[k] = active_rows(problem, solution)
             total_time += time.perf_counter() - start
-            x = x + basis @ step
+            x = step.copy() if k == 0 else x + basis @ step
             level_solutions.append(x.copy())
             if k < last:
                 scale = float(np.linalg.norm(level.matrix))  # Frobenius: no second SVD
-                basis = basis @ null_space(A, self.rank_tolerance, scale)
+                kernel = null_space(A, self.rank_tolerance, scale)
+                basis = kernel if k == 0 else basis @ kernel
         return CascadeResult(x, level_solutions, total_time, iterations, failed_levels, qp_levels)

@@ -61,11 +61,8 @@ class ProxsuiteSolver:
         self._dimensions = program.dimensions
         self._solved_once = False
 
-    def _solved(self) -> bool:
-        results = self._problem.results
-        return results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED and bool(
-            np.all(np.isfinite(results.x))
-        )
+    def _status(self) -> bool:
+        return self._problem.results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 
     def solve(self, program: QuadraticProgram) -> QPSolution:
         lower = np.clip(program.inequality_lower, -INFINITY, INFINITY)
@@ -79,22 +76,26 @@ class ProxsuiteSolver:
                 program.inequality_matrix, lower, upper,
             )
         self._problem.solve()
-        if not self._solved() and self._solved_once:
+        results = self._problem.results
+        x = results.x.copy()
+        solved = self._status() and bool(np.isfinite(x).all())
+        if not solved and self._solved_once:
             # A warm start from a very different active set (a contact switch) can make ProxQP
             # report a spurious infeasibility: retry once from a cold start before giving up.
             self._initialise(program, lower, upper)
             self._problem.solve()
-        if not self._solved():
             results = self._problem.results
+            x = results.x.copy()
+            solved = self._status() and bool(np.isfinite(x).all())
+        if not solved:
             self._dimensions = None
             raise QPError(f"proxsuite: {results.info.status} after {results.info.iter} iterations")
         if not self._solved_once:
             self._problem.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             self._solved_once = True
         elapsed = time.perf_counter() - start
-        results = self._problem.results
         return QPSolution(
-            x=results.x.copy(),
+            x=x,
             equality_multipliers=results.y.copy(),
             inequality_multipliers=results.z.copy(),
             iterations=int(results.info.iter),

@@ -34,33 +34,33 @@ class JointLimitBounds:
     velocity_scale: float = 1.0
     braking_horizon: float = 0.1  # s
 
+    def __post_init__(self) -> None:
+        # Constant per robot: margined position limits and scaled velocity limits (rad, rad/s).
+        self._position_lower = self.limits.position_lower + self.position_margin
+        self._position_upper = self.limits.position_upper - self.position_margin
+        self._velocity = self.velocity_scale * self.limits.velocity
+
     def velocity_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         joints = q[7:]
-        vmax = self.velocity_scale * self.limits.velocity
-        lower = np.maximum(-vmax, (self.limits.position_lower + self.position_margin - joints) / self.period)
-        upper = np.minimum(vmax, (self.limits.position_upper - self.position_margin - joints) / self.period)
-        return np.minimum(lower, 0.0), np.maximum(upper, 0.0)
+        vmax = self._velocity
+        lower = np.maximum(-vmax, (self._position_lower - joints) / self.period)
+        upper = np.minimum(vmax, (self._position_upper - joints) / self.period)
+        return np.minimum(lower, 0.0, out=lower), np.maximum(upper, 0.0, out=upper)
 
     def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         joints, rates, dt = q[7:], v[6:], self.period
-        vmax = self.velocity_scale * self.limits.velocity
-        lower = np.maximum(
-            (-vmax - rates) / dt, (self.limits.position_lower + self.position_margin - joints - rates * dt) / dt**2
-        )
-        upper = np.minimum(
-            (vmax - rates) / dt, (self.limits.position_upper - self.position_margin - joints - rates * dt) / dt**2
-        )
+        vmax = self._velocity
+        # Room to each margined limit (rad) after one period, and after the braking horizon.
+        room_lower, room_upper = self._position_lower - joints, self._position_upper - joints
+        lower = np.maximum((-vmax - rates) / dt, (room_lower - rates * dt) / dt**2)
+        upper = np.minimum((vmax - rates) / dt, (room_upper - rates * dt) / dt**2)
         horizon = self.braking_horizon
         if horizon > dt:
-            lower = np.maximum(
-                lower, 2.0 * (self.limits.position_lower + self.position_margin - joints - rates * horizon) / horizon**2
-            )
-            upper = np.minimum(
-                upper, 2.0 * (self.limits.position_upper - self.position_margin - joints - rates * horizon) / horizon**2
-            )
+            np.maximum(lower, 2.0 * (room_lower - rates * horizon) / horizon**2, out=lower)
+            np.minimum(upper, 2.0 * (room_upper - rates * horizon) / horizon**2, out=upper)
         # Never demand more than stopping the joint within one period (a joint at or past its
         # limit, like the grippers closed at 0 in half-sitting, must not be thrown back).
         stop = -rates / dt
-        lower = np.minimum(lower, np.maximum(stop, 0.0))
+        np.minimum(lower, np.maximum(stop, 0.0), out=lower)
         upper = np.maximum(np.maximum(upper, np.minimum(stop, 0.0)), lower)
         return lower, upper
