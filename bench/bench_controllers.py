@@ -6,10 +6,14 @@ Two measurements per controller:
    (10 491 steps) on an ideal plant: the "measured" state is the reference
    itself for TSID torque (its configuration, finite-difference velocity) and the
    controller's own integrated state for the position schemes, with the planned
-   ZMP. No simulator, so the figures are the controller alone: median, p99 and max of set-up (pinocchio,
-   task and QP assembly) and solve (proxsuite), in ms.
+   ZMP. No simulator, so the figures are the controller alone: mean, median, p99 and max of set-up
+   (stabiliser, pinocchio, task and QP assembly) and solve (proxsuite, or a cascade level's KKT
+   solve), in ms, and the mean thread CPU time of a step (what a shared machine's load does not
+   inflate).
 2. *closed loop*: one simulated walk20 run (Exudyn plant + controller); its
-   status and real-time factor (simulated time / wall time, >= 1 is real time);
+   status and real-time factor (simulated time / wall time, >= 1 is real time),
+   and the wall time per control period of the controller, of the rest of the
+   Python loop (measurement, logging, fall check) and of Exudyn;
    TSID torque only unless ``BENCH_CONTROLLERS_CLOSED_LOOP=all``.
 
 Peak resident memory of the process (MB) at the end. Table VIII (paper, 20 cm
@@ -51,36 +55,37 @@ def replay_states(reference):
         )
 
 
-def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     robot = load_talos()
     controller = make_controller(name, robot, scenario=SCENARIO)
     states = list(replay_states(reference))
     controller.reset(states[0][1], reference)
-    setup, solve, total = [], [], []
+    setup, solve, total, cpu = [], [], [], []
     for index, state in states:
         if controller.mode == "position" and index > 0:
             state.q, state.v = controller.q.copy(), controller.v.copy()  # ideal servo
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.thread_time()
         controller.step(state.time, state, index)
         total.append(time.perf_counter() - start)
+        cpu.append(time.thread_time() - cpu_start)
         setup.append(controller.last_timing.setup)
         solve.append(controller.last_timing.solve)
-    return np.array(setup) * 1e3, np.array(solve) * 1e3, np.array(total) * 1e3
+    return np.array(setup) * 1e3, np.array(solve) * 1e3, np.array(total) * 1e3, np.array(cpu) * 1e3
 
 
 def statistics(values: np.ndarray) -> str:
-    return f"{np.median(values):6.3f} {np.percentile(values, 99):6.3f} {np.max(values):6.2f}"
+    return f"{np.mean(values):6.3f} {np.median(values):6.3f} {np.percentile(values, 99):6.3f} {np.max(values):6.2f}"
 
 
 def main(closed_loop: bool = True) -> None:
     reference = load_reference(reference_path(SCENARIO), period=0.001)
-    print(f"controller step time on {SCENARIO} replay ({reference.sample_count} steps), ms: median p99 max")
-    print(f"{'controller':14s} {'set-up':>20s} {'solve':>20s} {'total':>20s}   mean  | paper avg (peak)")
+    print(f"controller step time on {SCENARIO} replay ({reference.sample_count} steps), ms: mean median p99 max")
+    print(f"{'controller':14s} {'set-up':>27s} {'solve':>27s} {'total':>27s}  CPU mean | paper avg (peak)")
     for name in CONTROLLERS:
-        setup, solve, total = replay(name, reference)
+        setup, solve, total, cpu = replay(name, reference)
         print(
-            f"{name:14s} {statistics(setup):>20s} {statistics(solve):>20s} {statistics(total):>20s} "
-            f"{np.mean(total):6.3f} | {PAPER_AVERAGE_MS[name]:.1f} ({PAPER_PEAK_MS[name]:.1f})"
+            f"{name:14s} {statistics(setup):>27s} {statistics(solve):>27s} {statistics(total):>27s} "
+            f"  {np.mean(cpu):6.3f} | {PAPER_AVERAGE_MS[name]:.1f} ({PAPER_PEAK_MS[name]:.1f})"
         )
     if closed_loop:
         from pipelines.simulate_command import simulate
@@ -93,10 +98,18 @@ def main(closed_loop: bool = True) -> None:
             log = simulate(SCENARIO, name, progress=False)
             m = log.metadata
             step = (log["setup_time"] + log["solve_time"]) * 1e3
+            periods = max(m["simulated_time"] / m["control_period"], 1.0)
+            per_period = {
+                "controller": m["controller_wall_time"],
+                "other Python": m["python_wall_time"] - m["controller_wall_time"],
+                "Exudyn": m["exudyn_wall_time"],
+            }
+            split = ", ".join(f"{key} {1e3 * value / periods:.3f}" for key, value in per_period.items())
             print(
                 f"{name:14s} {m['status']:16s} {m['simulated_time']:6.2f} s simulated, wall {m['wall_time']:6.1f} s, "
-                f"real-time factor {m['real_time_factor']:.2f}; controller median {np.nanmedian(step):.3f} ms, "
-                f"controller share of wall {m['controller_wall_time'] / m['wall_time']:.0%}"
+                f"real-time factor {m['real_time_factor']:.2f} (per CPU second {m['cpu_real_time_factor']:.2f}); "
+                f"controller mean {np.nanmean(step):.3f} median {np.nanmedian(step):.3f} ms; "
+                f"wall ms per period: {split}"
             )
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"peak RSS {peak:.0f} MB")

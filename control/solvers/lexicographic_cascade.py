@@ -20,11 +20,13 @@ arithmetic but, with saturated joint limits, degenerate enough for ProxQP and
 OSQP to report infeasibility.
 
 Null spaces are nested: ``N_k = N_{k-1} Z_k`` with ``Z_k`` an orthonormal basis
-of the null space of the reduced rows ``A_k N_{k-1}`` (from their SVD, rank
-tolerance ``rank_tolerance`` relative to the Frobenius norm of ``A_k`` itself,
-so that rows the levels above already fixed count as rank 0); the
-product of orthonormal bases is orthonormal, and its span is the null space of
-``[A_0; ...; A_k]``. Each SVD is of one level's few rows, not of the stack.
+of the null space of the reduced rows ``A_k N_{k-1}``; the product of orthonormal
+bases is orthonormal, and its span is the null space of ``[A_0; ...; A_k]``.
+``Z_k`` is the trailing block of the complete Q of the QR factorisation of
+``(A_k N_{k-1})^T`` when every diagonal entry of its R exceeds ``rank_tolerance``
+times the Frobenius norm of ``A_k`` (full row rank), otherwise it comes from the
+SVD with that rank threshold, so that rows the levels above already fixed count
+as rank 0. Each factorisation is of one level's few rows, not of the stack.
 
 Active-set shortcut (``exact_shortcut``): the level's QP is strictly convex,
 so a point satisfying its KKT conditions is its unique optimum. Guessing which
@@ -38,11 +40,12 @@ is one linear solve; if ``z`` meets every reduced inequality and each multiplier
 ``y`` has the sign of its bound (``>= 0`` on an upper, ``<= 0`` on a lower bound),
 the KKT conditions hold and ``z`` IS the QP optimum. With ``W`` empty (no bound
 active) this is the damped least-squares step, computed in the smaller of its
-primal or dual form, ``N^T A^T (A N N^T A^T + eps I)^{-1} r``. Two guesses are
-checked per level: the empty set, then the rows that step crosses joined with
-the level's active set at its previous solution; if neither passes, the QP
-solver is called (``qp_levels`` counts those levels) and its multipliers give
-the next previous set. The checks use
+primal or dual form, ``N^T A^T (A N N^T A^T + eps I)^{-1} r``. At most three
+guesses are checked per level: the level's active set at its previous solution
+(a joint held at its limit stays so from step to step), the empty set, then the
+rows the damped least-squares step crosses joined with the previous set; if none
+passes, the QP solver is called (``qp_levels`` counts those levels) and its
+multipliers give the next previous set. The checks use
 ``SHORTCUT_TOLERANCE`` (units of ``C x`` and of the multipliers), far inside the
 QP solver's own tolerance. This never iterates on the active set: it only
 verifies a guess, and the solver does the rest.
@@ -140,6 +143,7 @@ class ReducedLevel:
     lower: np.ndarray
     upper: np.ndarray
     kept: np.ndarray
+    _normal: tuple[np.ndarray, np.ndarray] | None = None
 
     def excess(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``R z`` and by how much each constraining row leaves its bounds (<= 0 inside; -inf if not kept)."""
@@ -149,12 +153,16 @@ class ReducedLevel:
         return moved, excess
 
     def shortcut(self, previous: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, tuple] | None:
-        """The optimum and its active set if one of two guesses passes the KKT check, else None.
+        """The optimum and its active set if one of at most three guesses passes the KKT check, else None.
 
-        First guess: no active row (the damped least-squares step). Second: the rows of
-        ``previous`` (the level's last active set) joined with those the first step crosses,
-        each at the bound it crosses.
+        Guesses, in order: ``previous`` (the level's active set at its last solution), if not
+        empty; no active row (the damped least-squares step); the rows of ``previous`` joined
+        with those that step crosses, each at the bound it crosses.
         """
+        if previous[0].size:
+            z = self.kkt_point(*previous)
+            if z is not None:
+                return z, previous
         z = unconstrained_minimiser(self.A, self.residual, self.damping)
         moved, excess = self.excess(z)
         crossing = excess > SHORTCUT_TOLERANCE
@@ -162,33 +170,47 @@ class ReducedLevel:
             return z, NO_ACTIVE_ROW  # KKT with every multiplier zero
         side = np.zeros(self.rows.shape[0], dtype=int)  # +1 upper, -1 lower bound
         side[previous[0]] = np.where(previous[1], 1, -1)
+        before = side.copy()
         side[crossing] = np.where(moved[crossing] > self.upper[crossing], 1, -1)
+        if np.array_equal(side, before):
+            return None  # the same guess as ``previous``, which failed
         indices = np.flatnonzero(side)
         guess = (indices, side[indices] > 0)
         z = self.kkt_point(*guess)
         return None if z is None else (z, guess)
+
+    def normal_equations(self) -> tuple[np.ndarray, np.ndarray]:
+        """``H = A^T A + eps I`` and ``A^T r`` (computed once per level)."""
+        if self._normal is None:
+            m = self.A.shape[1]
+            hessian = self.A.T @ self.A
+            hessian.flat[:: m + 1] += self.damping
+            self._normal = (hessian, self.A.T @ self.residual)
+        return self._normal
 
     def kkt_point(self, indices: np.ndarray, at_upper: np.ndarray) -> np.ndarray | None:
         """The optimum if the rows ``indices`` (at their upper bound where ``at_upper``, else lower)
         are exactly the active set, by one KKT solve and its check; None if that guess is wrong."""
         if not self.kept[indices].all():
             return None
-        m = self.A.shape[1]
-        count = indices.size
-        matrix = np.zeros((m + count, m + count))
-        matrix[:m, :m] = self.A.T @ self.A
-        matrix.flat[: (m + count) * m : m + count + 1] += self.damping
+        hessian, projected = self.normal_equations()
+        m, count = hessian.shape[0], indices.size
+        matrix = np.empty((m + count, m + count))
+        matrix[:m, :m] = hessian
         constrained = self.rows[indices]
         matrix[m:, :m] = constrained
         matrix[:m, m:] = constrained.T
-        right = np.concatenate([self.A.T @ self.residual, np.where(at_upper, self.upper[indices], self.lower[indices])])
-        _, _, solution, info = lapack.dgesv(matrix, right)
+        matrix[m:, m:] = 0.0
+        right = np.empty(m + count)
+        right[:m] = projected
+        right[m:] = np.where(at_upper, self.upper[indices], self.lower[indices])
+        _, _, solution, info = lapack.dgesv(matrix, right, overwrite_a=1, overwrite_b=1)
         if info != 0:
             return None  # dependent active rows: leave it to the QP solver
         z, multipliers = solution[:m], solution[m:]
         # H z + g + C_W^T y = 0 with y >= 0 on upper bounds and y <= 0 on lower bounds.
         signed = np.where(at_upper, multipliers, -multipliers)
-        if not (np.isfinite(solution).all() and signed.min() >= -SHORTCUT_TOLERANCE):
+        if not signed.min() >= -SHORTCUT_TOLERANCE:  # also False for NaN
             return None
         return z if self.excess(z)[1].max() <= SHORTCUT_TOLERANCE else None
 
@@ -198,11 +220,10 @@ class ReducedLevel:
         kept = self.kept
         scale = 1.0 / np.linalg.norm(self.rows[kept], axis=1)
         m = self.A.shape[1]
-        hessian = self.A.T @ self.A
-        hessian.flat[:: m + 1] += self.damping
+        hessian, projected = self.normal_equations()
         return QuadraticProgram(
-            hessian=hessian,
-            gradient=-self.A.T @ self.residual,
+            hessian=hessian.copy(),
+            gradient=-projected,
             equality_matrix=np.zeros((0, m)),
             equality_vector=np.zeros(0),
             inequality_matrix=self.rows[kept] * scale[:, None],
