@@ -25,14 +25,17 @@ from planning.trust_region_solver import TrustRegionSolver
 from robot import load_talos
 
 SCENARIOS = ("platforms", "stairs")
-REPEATS = 3
+REPEATS = 5
 
 
 def _row(label: str, reports) -> tuple[float, float]:
     wall = statistics.median(r.wall_time for r in reports)
     solve = statistics.median(r.solve_time for r in reports)
     last = reports[-1]
-    per_qp = f"  {solve / last.iterations:5.2f} s per QP" if last.solver.startswith("trust") else ""
+    per_qp = ""
+    if last.solver.startswith("trust"):
+        linearised = sum(entry["linearised"] for entry in last.history)
+        per_qp = f"  {solve / last.iterations:5.2f} s per QP ({linearised} linearised and certified)"
     print(
         f"  {label:18s} wall {wall:7.2f} s  solve {solve:7.2f} s  J {last.objective:.6f}  "
         f"iterations {last.iterations} ({last.inner_iterations} inner){per_qp}  "
@@ -48,8 +51,10 @@ def main() -> None:
     for name in SCENARIOS:
         scenario = load_scenario(name)
         problem = build_problem(robot, scenario, build_contact_sequence(scenario))
-        relaxations = [TrustRegionSolver(problem).solve() for _ in range(REPEATS)]
-        baselines = [solve_with_ipopt(problem) for _ in range(REPEATS)]
+        relaxations, baselines = [], []
+        for _ in range(REPEATS):  # interleaved: the other engineers' load falls on both solvers alike
+            relaxations.append(TrustRegionSolver(problem).solve())
+            baselines.append(solve_with_ipopt(problem))
         print(f"{name}: {problem.interval_count} intervals, {problem.variable_count} variables", flush=True)
         relaxation = _row("relaxation (PIQP)", relaxations)
         baseline = _row("IPOPT", baselines)

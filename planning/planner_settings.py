@@ -45,10 +45,10 @@ class CentroidalSettings:
     # Added by the multi-contact planner (planning/centroidal_problem.py, trust_region_solver.py):
     reach_horizontal: float = 0.2  # m, |c_x - a_x|, |c_y - a_y| bound of the CoM about each standing ankle
     com_height_offset: float = -0.05  # m added to the half-sitting CoM height (start, goal, nominal path)
-    initial_trust_region: float = 0.3  # m and units of m g: trust radius r_0 of the first convex solve
+    initial_trust_region: float = 2.0  # m and units of m g: trust radius r_0 of the first convex solve (wide: the static guess is ~0.3 m g from the plan; 0.3 took 8 solves on stairs)
     max_refinements: int = 10  # refinements allowed beyond `refinements` until the gap tolerance holds
     relaxation_tolerance: float = 1e-5  # N m, largest lever-arm relaxation gap accepted at convergence
-    step_tolerance: float = 1e-6  # m and units of m g, largest change of lever arm / total force at convergence
+    step_tolerance: float = 1e-3  # m and units of m g, largest change of lever arm / total force in the last refinement
     force_weight: float = 1.0  # on |f_corner / (m g)|^2 dt
     tangential_force_weight: float = 10.0  # extra weight on the tangential part (keeps forces inside the cones)
     force_rate_weight: float = 0.05  # on |delta f_corner / (m g)|^2 / dt (smooth loading, incl. lift-off/touch-down)

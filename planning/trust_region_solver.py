@@ -223,6 +223,14 @@ class TrustRegionSolver:
         rows, cols = np.concatenate(rows), np.concatenate(cols)
         self.values, self.classes = np.concatenate(values), np.concatenate(classes)
         self.pattern = _FixedPattern(rows, cols, (self.row_count, n + squares))
+        # The linearised QP: the same rows and columns without the tangents and the auxiliaries.
+        self.tangent_start = upper_tangent
+        self.linearised_entries = (rows < upper_tangent) & (cols < n)
+        self.linearised_pattern = _FixedPattern(
+            rows[self.linearised_entries], cols[self.linearised_entries], (upper_tangent, n)
+        )
+        self.squares_of_x = squares_of_x
+        self.momentum_row_index = momentum_rows
         hessian, gradient, _ = problem.quadratic_cost()
         self.hessian = sp.block_diag([hessian, sp.csc_matrix((squares, squares))], format="csc")
         self.hessian.sort_indices()
@@ -270,8 +278,8 @@ class TrustRegionSolver:
             variable_upper = self.variable_upper.copy()
             variable_upper[n:] = radius
             tic = time.perf_counter()
-            z, qp_iterations = backend.solve(
-                values, gradient, lower, upper, self.variable_lower, variable_upper, z, iteration, radius
+            z, qp_iterations, certified = backend.solve(
+                values, gradient, lower, upper, self.variable_lower, variable_upper, z, iteration, radius, centre
             )
             solve_time += time.perf_counter() - tic
             inner += qp_iterations
@@ -286,6 +294,7 @@ class TrustRegionSolver:
             history.append({
                 "iteration": iteration, "radius": radius, "objective": problem.objective(x), "gap": gap,
                 "step": step, "qp_iterations": qp_iterations, "qp_time": time.perf_counter() - tic,
+                "linearised": certified,
             })
             refinements = iteration
             converged = gap <= self.gap_tolerance and step <= self.step_tolerance
@@ -309,22 +318,54 @@ class TrustRegionSolver:
 
 
 class _PiqpBackend:
-    """The convex subproblems by PIQP through CasADi's conic interface (one sparsity for all)."""
+    """The convex subproblems by PIQP through CasADi's conic interface (one sparsity for all).
+
+    Each iteration first solves the linearised QP (the relaxation with every auxiliary at
+    zero, the tangent rows left out) and keeps its solution when it satisfies the KKT
+    conditions of the full relaxed QP (``_certifies``); otherwise it solves the full QP."""
 
     def __init__(self, solver: TrustRegionSolver):
         self.solver = solver
+        options = {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)}
         hessian = solver.hessian
-        sparsity = ca.Sparsity(*hessian.shape, hessian.indptr.tolist(), hessian.indices.tolist())
-        self.hessian = ca.DM(sparsity, hessian.data)
+        self.hessian = _casadi_matrix(hessian)
         self.sparsity = solver.pattern.sparsity()
-        self.conic = ca.conic(
-            "trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity},
-            {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)},
+        self.conic = ca.conic("trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity}, options)
+        n = solver.problem.variable_count
+        self.linearised_hessian = _casadi_matrix(hessian[:n, :n])
+        self.linearised_sparsity = solver.linearised_pattern.sparsity()
+        self.linearised_conic = ca.conic(
+            "linearised_qp", "piqp", {"h": self.linearised_hessian.sparsity(), "a": self.linearised_sparsity}, options
         )
 
-    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius):
+    def _certifies(self, x: np.ndarray, multipliers: np.ndarray, centre: np.ndarray, radius: float) -> bool:
+        """(x, s_r = 0) is a KKT point of the full relaxed QP when every square argument stays in
+        the flat part of its envelope, |u| <= r / 2 (the tangent rows hold and are inactive), and
+        the reduced cost of every auxiliary, r (w_soft +- lambda_k / 4) with lambda_k the multiplier
+        of its angular-momentum row, is non-negative (s_r = 0 optimal at its lower bound)."""
+        solver = self.solver
+        arguments = solver.squares_of_x @ x - centre
+        momentum = multipliers[solver.momentum_row_index]
+        return bool(
+            np.max(np.abs(arguments)) <= 0.5 * radius
+            and np.max(np.abs(momentum)) <= 4.0 * solver.soft_weight
+        )
+
+    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius, centre):
+        solver = self.solver
+        n, rows = solver.problem.variable_count, solver.tangent_start
+        result = self.linearised_conic(
+            h=self.linearised_hessian, g=gradient[:n],
+            a=ca.DM(self.linearised_sparsity, solver.linearised_pattern.data(values[solver.linearised_entries])),
+            lba=np.maximum(lower[:rows], -INFINITY), uba=np.minimum(upper[:rows], INFINITY),
+            lbx=np.maximum(variable_lower[:n], -INFINITY), ubx=np.minimum(variable_upper[:n], INFINITY),
+        )
+        if self.linearised_conic.stats()["success"]:
+            x = np.array(result["x"]).ravel()
+            if self._certifies(x, np.array(result["lam_a"]).ravel(), centre, radius):
+                return np.concatenate([x, np.zeros(len(z) - n)]), 0, True
         result = self.conic(
-            h=self.hessian, g=gradient, a=ca.DM(self.sparsity, self.solver.pattern.data(values)),
+            h=self.hessian, g=gradient, a=ca.DM(self.sparsity, solver.pattern.data(values)),
             lba=np.maximum(lower, -INFINITY), uba=np.minimum(upper, INFINITY),
             lbx=np.maximum(variable_lower, -INFINITY), ubx=np.minimum(variable_upper, INFINITY),
         )
@@ -334,7 +375,13 @@ class _PiqpBackend:
                 f"trust-region iteration {iteration}: PIQP status '{stats['return_status']}' "
                 f"(radius {radius:.2e}); the relaxed centroidal problem has no solution"
             )
-        return np.array(result["x"]).ravel(), 0
+        return np.array(result["x"]).ravel(), 0, False
+
+
+def _casadi_matrix(matrix: sp.csc_matrix) -> ca.DM:
+    matrix = sp.csc_matrix(matrix)
+    matrix.sort_indices()
+    return ca.DM(ca.Sparsity(*matrix.shape, matrix.indptr.tolist(), matrix.indices.tolist()), matrix.data)
 
 
 class _OsqpBackend:
@@ -356,7 +403,7 @@ class _OsqpBackend:
             raise ConvexSolverError("the OSQP constraint matrix lost entries of its fixed pattern")
         return stacked
 
-    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius):
+    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius, centre):
         solver = self.solver
         lower = np.concatenate([lower, variable_lower[self.bounded]])
         upper = np.concatenate([upper, variable_upper[self.bounded]])
@@ -389,4 +436,4 @@ class _OsqpBackend:
             # next, smaller, trust regions cannot absorb. Solve this QP tightly instead.
             if result.info.status_polish == 1 or tolerance <= FINAL_TOLERANCE:
                 break
-        return z, iterations
+        return z, iterations, False

@@ -33,8 +33,8 @@ def write_scenario(
     """A scenario on flat ground with one tilted block; ``steps`` = (foot, surface, x, y)."""
     single, double, initial, final = timing
     text = [f'name = "{name}"', "[terrain]", "friction = 0.8", GROUND.format(roll=roll)]
-    text += ['[start.left]', 'surface = "ground"', 'position = [0.0, 0.085]']
-    text += ['[start.right]', 'surface = "ground"', 'position = [0.0, -0.085]']
+    text += ['[start.left]', 'surface = "ground"', 'position = [-0.04, 0.085]']
+    text += ['[start.right]', 'surface = "ground"', 'position = [-0.04, -0.085]']
     for foot, surface, x, y in steps:
         text += ["[[steps]]", f'foot = "{foot}"', f'surface = "{surface}"', f"position = [{x}, {y}]"]
     text += [

@@ -11,7 +11,7 @@ from planning.contact_sequence import build_contact_sequence
 from planning.ipopt_solver import solve_with_ipopt
 from planning.multicontact_planner import build_problem
 from planning.centroidal_problem import skew
-from planning.trust_region_solver import CROSS_PRODUCT_TERMS, SKEW_ENTRIES, TrustRegionSolver
+from planning.trust_region_solver import CROSS_PRODUCT_TERMS, SKEW_ENTRIES, TrustRegionSolver, _PiqpBackend
 from robot import load_talos
 
 
@@ -45,9 +45,14 @@ def test_relaxation_gap_vanishes_at_convergence(step_solution):
     # The trust region has no row of its own: the envelopes bound every square argument by r, so no
     # lever or force component moves by more than r in one iteration.
     assert all(entry["step"] <= entry["radius"] * (1.0 + 1e-9) for entry in history)
-    assert history[0]["gap"] > 1e-3
-    assert history[-1]["gap"] < 1e-8
+    assert history[0]["gap"] > 1.0
+    assert history[-1]["gap"] <= problem.settings.relaxation_tolerance
     assert history[-1]["gap"] <= problem.weight * radii[-1] ** 2 / 8.0
+    # Where the linearised QP was certified the auxiliaries are zero, so the gap is the whole
+    # |d x e| m g <= 2 m g step^2: it falls quadratically with the step.
+    assert all(entry["linearised"] for entry in history)
+    assert all(entry["gap"] <= 2.0 * problem.weight * entry["step"] ** 2 * (1.0 + 1e-9) for entry in history)
+    assert history[-1]["gap"] < 1e-6 * history[0]["gap"]
     assert report.relaxation_gap == history[-1]["gap"]
     # And it is the gap of the exact dynamics: residuals with the true cross products.
     assert report.residuals["angular"] < 1e-6 and report.residuals["linear"] < 1e-6
@@ -96,6 +101,29 @@ def test_piqp_and_osqp_solve_the_same_sequence(step_solution):
     assert np.max(np.abs(other.x - report.x)) < 1e-5
     for mine, theirs in zip(report.history, other.history):
         assert theirs["step"] == pytest.approx(mine["step"], rel=1e-3, abs=1e-7)
+
+
+def test_certified_linearised_qp_is_the_relaxed_qp(step_solution, monkeypatch):
+    """Without the certificate every iteration solves the full relaxed QP: the same iterates."""
+    problem, report, _ = step_solution
+    monkeypatch.setattr(_PiqpBackend, "_certifies", lambda *arguments: False)
+    full = TrustRegionSolver(problem).solve()
+    assert not any(entry["linearised"] for entry in full.history)
+    assert full.iterations == report.iterations
+    assert np.max(np.abs(full.x - report.x)) < 1e-7
+    assert full.objective == pytest.approx(report.objective, rel=1e-9)
+
+
+def test_certificate_refuses_a_cheap_relaxation(step_solution):
+    """With a soft weight below a quarter of the angular-momentum multipliers the relaxed QP uses its
+    auxiliaries (cheaper than the dynamics): the linearised solution is not its optimum and is refused."""
+    problem, _, _ = step_solution
+    solver = TrustRegionSolver(problem)
+    solver.soft_weight = 1e-3
+    solver.maximum_refinements = solver.minimum_refinements
+    report = solver.solve()
+    assert not report.history[0]["linearised"]
+    assert report.history[0]["gap"] > 1.0
 
 
 def test_unknown_qp_solver_is_refused():
