@@ -20,9 +20,19 @@ stance must be gone before it lands). ``|theta|`` is clipped at ``maximum_angle`
 
 A stance sole held flat by the ground while its command turns by ``theta``
 tilts the whole robot by ``-theta`` about that sole: the swinging foot's
-reference is therefore turned by ``+theta`` about the stance sole origin (the
-rigid motion ``X``, position and orientation), so that it still lands on its
-planned footstep in the world.
+reference is therefore carried by the rigid motion ``X`` of the stance sole's
+command away from its plan (``X = S S_plan^-1``, position and orientation), so
+that it still lands on its planned footstep in the world. Each foot's carried
+motion ``C`` is a state that moves toward its target on SE(3),
+
+    C <- C exp6(min(1, dt / T_c) log6(C^-1 C_target)),
+
+with target ``X`` and ``T_c = carry_time`` for a swinging foot, the identity and
+the stance leak ``T`` for a foot planned in contact. The command of every foot
+is ``C`` applied to its own turned plan: continuous at lift-off (``C`` starts
+from the identity) and at touch-down (the landing foot keeps the motion it
+landed with and lets it go with ``T``), where a jump would be commanded at once
+by the deadbeat feet gain of the IK (``K_p dt = 1``).
 
 Why it is here: the paper's position schemes ran on Gazebo's rigid contacts.
 On this simulator's compliant soles (sim.terrain_contact) the whole robot
@@ -51,6 +61,7 @@ class FootDampingGains:
     maximum_angle: float = 0.15  # rad
     minimum_force: float = 100.0  # N of normal force below which a foot is not damped
     margin: float = 0.01  # m, desired CoP kept this far inside the sole
+    carry_time: float = 0.05  # s, lag of a swinging foot behind the stance sole's motion X
 
 
 class FootDamping:
@@ -63,6 +74,7 @@ class FootDamping:
 
     def reset(self) -> None:
         self.angles = {foot: np.zeros(3) for foot in FOOT_NAMES}
+        self.carried = {foot: pin.SE3.Identity() for foot in FOOT_NAMES}
         # world angular velocity (rad/s) of each turned sole command, for references that take a velocity
         self.angular_velocities = {foot: np.zeros(3) for foot in FOOT_NAMES}
 
@@ -93,8 +105,9 @@ class FootDamping:
         g, dt = self.gains, self.period
         planned = [foot for foot in FOOT_NAMES if sample.feet[foot].in_contact]
         placements = {}
+        # Feet planned in contact first: the swinging foot is carried by the stance sole's command.
         stance_motion = pin.SE3.Identity()
-        for foot in FOOT_NAMES:
+        for foot in sorted(FOOT_NAMES, key=lambda name: name not in planned):
             reference = sample.feet[foot].placement
             angle = self.angles[foot]
             rate = -angle / (g.leak_time if foot in planned else g.swing_leak_time)
@@ -105,17 +118,24 @@ class FootDamping:
                 cop = self.desired_cop(reference, desired_zmp, len(planned) == 1)
                 error = moment - np.cross(cop, force)
                 rate[:2] += g.admittance * error[:2]
-            previous = angle
+            previous_angle = angle
             angle = np.clip(angle + rate * dt, -g.maximum_angle, g.maximum_angle)
             angle[2] = 0.0
             self.angles[foot] = angle
-            self.angular_velocities[foot] = reference.rotation @ ((angle - previous) / dt)
-            turned = reference.rotation @ pin.exp3(angle)
-            placements[foot] = pin.SE3(turned, reference.translation.copy())
+            turned = pin.SE3(reference.rotation @ pin.exp3(angle), reference.translation.copy())
+
+            if foot in planned:
+                target, lag = pin.SE3.Identity(), g.leak_time
+            else:
+                target, lag = stance_motion, g.carry_time
+            previous_carried = self.carried[foot]
+            carried = previous_carried * pin.exp6(min(1.0, dt / lag) * pin.log6(previous_carried.actInv(target)))
+            self.carried[foot] = carried
+            placements[foot] = carried * turned
             if len(planned) == 1 and foot in planned:
-                turn = turned @ reference.rotation.T  # the same turn in the world frame, about the sole origin
-                stance_motion = pin.SE3(turn, reference.translation - turn @ reference.translation)
-        for foot in FOOT_NAMES:
-            if foot not in planned:
-                placements[foot] = stance_motion * placements[foot]
+                stance_motion = placements[foot] * reference.inverse()
+            carried_rate = pin.log3(carried.rotation @ previous_carried.rotation.T) / dt
+            self.angular_velocities[foot] = carried_rate + carried.rotation @ (
+                reference.rotation @ ((angle - previous_angle) / dt)
+            )
         return placements

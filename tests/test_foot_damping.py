@@ -46,11 +46,53 @@ def test_a_cop_off_the_desired_zmp_turns_the_stance_sole_at_the_closed_form_rate
     edge = turned.act(np.array([0.0, 0.06, 0.0]))
     assert edge[2] > left.translation[2]
     np.testing.assert_allclose(turned.rotation, left.rotation @ pin.exp3(expected), atol=1e-14)
-    # The swinging foot keeps its planned placement relative to the turned stance sole (the ground
-    # holds the stance sole flat, so the robot turns back about it and the swing lands as planned).
+
+
+def _held(damping: FootDamping, foot: str, angle: np.ndarray) -> None:
+    """Hold a stance angle (no admittance, no leak) so the carried motion can settle."""
+    damping.angles[foot] = np.array(angle, dtype=float)
+
+
+def test_the_swinging_foot_settles_on_its_planned_placement_relative_to_the_turned_stance_sole():
+    # The ground holds the stance sole flat, so the robot turns back about it and the swing lands as planned.
+    robot = load_talos()
+    gains = FootDampingGains(admittance=0.0, leak_time=1e12, carry_time=0.05)
+    damping = FootDamping(gains, robot.sole, PERIOD)
+    sample = sample_with(True, False)
+    _held(damping, "left", [0.03, -0.02, 0.0])
+    for _ in range(1000):  # 20 carry times: exp(-20) of the motion is left
+        soles = damping.step(sample, {}, np.zeros(3))
     relative_commanded = soles["left"].actInv(soles["right"])
-    relative_planned = left.actInv(sample.feet["right"].placement)
-    np.testing.assert_allclose(relative_commanded.homogeneous, relative_planned.homogeneous, atol=1e-14)
+    relative_planned = sample.feet["left"].placement.actInv(sample.feet["right"].placement)
+    np.testing.assert_allclose(relative_commanded.homogeneous, relative_planned.homogeneous, atol=1e-8)
+
+
+def test_foot_commands_are_continuous_at_lift_off_and_touch_down():
+    robot = load_talos()
+    gains = FootDampingGains(admittance=0.0, leak_time=0.3, carry_time=0.05)
+    damping = FootDamping(gains, robot.sole, PERIOD)
+    double, single = sample_with(True, True), sample_with(True, False)
+    _held(damping, "left", [0.03, -0.02, 0.0])
+    before = damping.step(double, {}, np.zeros(3))["right"]
+    after = damping.step(single, {}, np.zeros(3))["right"]
+    left = single.feet["left"].placement
+    stance_motion = pin.SE3(left.rotation @ pin.exp3(damping.angles["left"]), left.translation) * left.inverse()
+    # At lift-off the right foot moves by dt / T_c of the stance motion (world frame), not by all of it.
+    np.testing.assert_allclose(
+        pin.log6(after * before.inverse()).vector,
+        PERIOD / gains.carry_time * pin.log6(stance_motion).vector,
+        atol=1e-12,
+    )
+    for _ in range(300):
+        landing = damping.step(single, {}, np.zeros(3))["right"]
+    carried_at_touch_down = damping.carried["right"]
+    assert np.linalg.norm(pin.log6(carried_at_touch_down).vector) > 0.01  # the stance angle leaked meanwhile
+    touched = damping.step(double, {}, np.zeros(3))["right"]
+    # At touch-down the landing foot keeps what it carried and lets it go with the stance leak T.
+    decayed = pin.log6(damping.carried["right"]).vector
+    np.testing.assert_allclose(decayed, (1 - PERIOD / gains.leak_time) * pin.log6(carried_at_touch_down).vector, atol=1e-12)
+    step = np.linalg.norm(pin.log6(touched * landing.inverse()).vector)
+    assert step <= 1.01 * PERIOD / gains.leak_time * np.linalg.norm(pin.log6(carried_at_touch_down).vector)
 
 
 def test_a_cop_toward_the_toe_lifts_the_toe():
