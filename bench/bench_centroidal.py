@@ -3,13 +3,15 @@
 For ``platforms`` and ``stairs`` the centroidal problem of the plan (zero
 angular-momentum target, the first solve of ``plan_multicontact``) is built once
 and solved ``REPEATS`` times by the relaxation with PIQP and by IPOPT from the
-same initial guess, and once by the relaxation with OSQP (ADMM) for comparison
-(15 s on ``stairs``). Printed: median wall time (transcription + solves) and
-median solver time (s), their ratio IPOPT / relaxation (the issue's goal: >= 5), the objectives and their
-relative difference (acceptance: <= 1 %), outer (convex QPs) and inner
-iterations (ADMM / IPOPT; PIQP's are not reported through CasADi), the mean
-time of one convex QP, exact dynamics residuals, and the peak resident memory of
-the process (MB).
+same initial guess, the two interleaved (the machine is shared: a load change
+falls on both), and once by the relaxation with OSQP (ADMM) for comparison
+(13 s on ``stairs``). Printed: median wall time (transcription + solves) and
+median solver time (s), their ratio IPOPT / relaxation (the issue's goal: >= 5 on
+the wall time of the full solve), the objectives and their relative difference
+(acceptance: <= 1 %), outer (convex QPs, and how many were solved linearised and
+certified) and inner iterations (ADMM / IPOPT; PIQP's are not reported through
+CasADi), the mean time of one convex QP, exact dynamics residuals, and the peak
+resident memory of the process (MB).
 """
 
 from __future__ import annotations

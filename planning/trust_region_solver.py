@@ -19,29 +19,52 @@ in the units of J; momentumopt's 1e4 belongs to its own cost scaling) pulls the
 auxiliaries onto the tangents, so at a fixed point (``u = w = 0``) the gap is
 exactly zero; the radius is ``r_i = r_0 theta^i`` (theta = 0.15, momentumopt's
 threshold raised to the iteration number). Iterations stop after at least
-``refinements`` refinements once the gap (in N m of angular-momentum rate) and
-the step are below tolerance; the reported objective is J alone.
+``refinements`` refinements (momentumopt's 2) once the gap (in N m of
+angular-momentum rate) is below ``relaxation_tolerance`` and the last step below
+``step_tolerance``; the reported objective is J alone.
+
+Schedule. The first region is wide (``r_0 = 2``): the static initial guess (the
+weight shared by the corners, the nominal CoM at rest) is up to 0.3 m g and 7 cm
+from the plan, and with ``r_0 = 0.3`` every later step of ``stairs`` was cut by
+the shrinking radius (eight QPs, 0.5 % above IPOPT's optimum). From ``r_0 = 2``
+the iterates converge like an SQP with the cost's Hessian: steps 0.3, 0.016,
+2e-4 and gaps 16 N m, 7e-3 N m, 2e-6 N m on ``stairs`` (three QPs, IPOPT's
+objective to 1e-8); ``platforms`` alike (gap 3e-7 N m after three QPs).
+
+Linearised QP and its certificate. Inside ``|u| <= r / 2`` the lower envelope of
+``u^2`` is zero, so ``s_u = 0`` is feasible; the relaxed QP at ``s = 0`` is the
+linearised QP (``d x e`` dropped) without tangent rows, smaller by 2P auxiliaries
+and 4P rows. Each iteration solves it first and keeps its solution ``x`` when
+``(x, s = 0)`` satisfies the KKT conditions of the full relaxed QP: every square
+argument in ``|u| <= r / 2`` (the tangent rows hold, strictly inside: their
+multipliers are zero) and every auxiliary's reduced cost non-negative at its
+bound ``s_r = 0``, ``r (w_soft -+ lambda_k / 4) >= 0`` with ``lambda_k`` the
+multiplier of its angular-momentum row, i.e. ``|lambda_k| <= 4 w_soft``. The full
+QP is convex, so that point is its optimum (the same iterate, not an
+approximation); otherwise the full QP is solved. On ``platforms`` and ``stairs``
+every iteration is certified (|lambda| <= 2.7 against 4); the gap of a certified
+iterate is the whole ``|d x e| m g <= 2 m g step^2``.
 
 Numerics. The auxiliaries are solved for in units of the radius,
 ``s = r s_r`` with ``0 <= s_r <= r``, and the tangent rows are divided by ``r``
 (``s_r -+ 2 u >= -r``), so that their coefficients stay of order one while the
-radius shrinks by 0.15^i: with ``s`` itself (bounds r^2, down to 1e-13) the last
-QPs of ``stairs`` stalled, and with ``s / r^2`` (entries r^2 / 4 in the dynamics)
-one of them took 46 interior-point steps instead of 19 (measured). Rows of a
-single variable (unilateral normal forces, reach boxes) are passed as variable
-bounds. The constraint matrix has one sparsity pattern for every iteration (the
-linearisation changes values only), assembled once from triplets; each iteration
-only recomputes the values.
+radius shrinks by 0.15^i. Rows of a single variable (unilateral normal forces,
+reach boxes) are passed as variable bounds. The constraint matrix has one
+sparsity pattern for every iteration (the linearisation changes values only),
+assembled once from triplets; each iteration only recomputes the values. The
+CasADi ``conic`` functions (full and linearised) are built once per solve.
 
 Each convex problem is a QP solved by PIQP (a proximal interior-point method,
 sparse LDL^T of the condensed KKT system) through CasADi's ``conic`` interface,
 to PIQP's default tolerances (its residuals are ~1e-12). ``qp_solver="osqp"``
-solves the same QPs by OSQP (ADMM, warm started from the previous primal-dual
-pair, polished; when polishing fails a QP is solved again to 1e-6), kept as the
-second solver of the tests. On ``stairs`` (eight QPs) OSQP needs 6500 ADMM
-iterations, 15 s (4e4 and 90 s with ``s`` in m^2 and a new set-up per QP), PIQP
-14 to 19 interior-point steps per QP, 3 s; on ``platforms`` (four QPs) 1200 ADMM
-iterations, 1.9 s, against 9 steps per QP, 0.7 s (measured, bench/bench_centroidal.py).
+solves the full relaxed QPs by OSQP (ADMM, warm started from the previous
+primal-dual pair, polished; when polishing fails a QP is solved again to 1e-6),
+kept as the second solver of the tests. Measured (bench/bench_centroidal.py, two
+shared cores): PIQP about 13 interior-point steps and 0.1 s (platforms) / 0.25 s
+(stairs) per linearised QP; OSQP 0.7 s / 4 s per full QP (1100 / 4000 ADMM
+iterations in all). Explicit total-force variables, cone-edge force weights
+(friction rows as bounds) and looser PIQP tolerances were measured and not kept:
+no gain, 2x slower (denser Hessian), and the same step count.
 """
 
 from __future__ import annotations
@@ -222,7 +245,8 @@ class TrustRegionSolver:
 
         rows, cols = np.concatenate(rows), np.concatenate(cols)
         self.values, self.classes = np.concatenate(values), np.concatenate(classes)
-        self.pattern = _FixedPattern(rows, cols, (self.row_count, n + squares))
+        self._triplets = (rows, cols, (self.row_count, n + squares))
+        self._pattern = None  # the full QP's, built when first needed
         # The linearised QP: the same rows and columns without the tangents and the auxiliaries.
         self.tangent_start = upper_tangent
         self.linearised_entries = (rows < upper_tangent) & (cols < n)
@@ -236,9 +260,17 @@ class TrustRegionSolver:
         self.hessian.sort_indices()
         self.gradient = np.concatenate([gradient, np.zeros(squares)])
 
-    def _constraint_values(self, radius: float, lever0: np.ndarray, force0: np.ndarray) -> np.ndarray:
-        factors = np.concatenate([[1.0, radius], force0.ravel(), lever0.ravel()])
-        return self.values * factors[self.classes]
+    @property
+    def pattern(self) -> _FixedPattern:
+        """Sparsity of the full relaxed QP's constraint matrix."""
+        if self._pattern is None:
+            self._pattern = _FixedPattern(*self._triplets)
+        return self._pattern
+
+    @staticmethod
+    def _value_factors(radius: float, lever0: np.ndarray, force0: np.ndarray) -> np.ndarray:
+        """What each value class multiplies its entries by: 1, r, F0 (3N), lever0 (3N)."""
+        return np.concatenate([[1.0, radius], force0.ravel(), lever0.ravel()])
 
     # ------------------------------------------------------------------ the iteration
     def solve(self, initial_x: np.ndarray | None = None) -> SolverReport:
@@ -258,7 +290,7 @@ class TrustRegionSolver:
             radius = self.initial_radius * self.theta**iteration
             lever0 = problem.lever(x)  # (N, 3)
             force0 = problem.total_force(x)
-            values = self._constraint_values(radius, lever0, force0)
+            factors = self._value_factors(radius, lever0, force0)
             # Constant of the linearisation: lever x F0 + lever0 x F - lever0 x F0, with lever = L x + offset.
             offset = problem.lever_offset.reshape(-1, 3)
             constant_part = (np.cross(offset, force0) - np.cross(lever0, force0)).ravel()
@@ -279,7 +311,7 @@ class TrustRegionSolver:
             variable_upper[n:] = radius
             tic = time.perf_counter()
             z, qp_iterations, certified = backend.solve(
-                values, gradient, lower, upper, self.variable_lower, variable_upper, z, iteration, radius, centre
+                factors, gradient, lower, upper, self.variable_lower, variable_upper, z, iteration, radius, centre
             )
             solve_time += time.perf_counter() - tic
             inner += qp_iterations
@@ -322,20 +354,35 @@ class _PiqpBackend:
 
     Each iteration first solves the linearised QP (the relaxation with every auxiliary at
     zero, the tangent rows left out) and keeps its solution when it satisfies the KKT
-    conditions of the full relaxed QP (``_certifies``); otherwise it solves the full QP."""
+    conditions of the full relaxed QP (``_certifies``); otherwise it solves the full QP,
+    whose CasADi function is built at its first use. The linearised QP is one CasADi
+    function of the value factors (1, r, F0, lever0): its constraint nonzeros are the
+    sparse product ``W factors`` evaluated inside CasADi, and its Hessian is a constant."""
 
     def __init__(self, solver: TrustRegionSolver):
         self.solver = solver
-        options = {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)}
-        hessian = solver.hessian
-        self.hessian = _casadi_matrix(hessian)
-        self.sparsity = solver.pattern.sparsity()
-        self.conic = ca.conic("trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity}, options)
-        n = solver.problem.variable_count
-        self.linearised_hessian = _casadi_matrix(hessian[:n, :n])
-        self.linearised_sparsity = solver.linearised_pattern.sparsity()
-        self.linearised_conic = ca.conic(
-            "linearised_qp", "piqp", {"h": self.linearised_hessian.sparsity(), "a": self.linearised_sparsity}, options
+        self.conic = None
+        problem = solver.problem
+        n, rows = problem.variable_count, solver.tangent_start
+        pattern, entries = solver.linearised_pattern, solver.linearised_entries
+        factor_count = 2 + 6 * problem.interval_count
+        nonzeros_of_factors = sp.csr_matrix(
+            (solver.values[entries], (pattern.slot, solver.classes[entries])), shape=(pattern.nnz, factor_count)
+        )
+        hessian = _casadi_matrix(solver.hessian[:n, :n])
+        sparsity = pattern.sparsity()
+        conic = ca.conic(
+            "linearised_qp", "piqp", {"h": hessian.sparsity(), "a": sparsity},
+            {"error_on_fail": True, "piqp": dict(PIQP_OPTIONS)},
+        )
+        factors = ca.MX.sym("factors", factor_count)
+        gradient, lower, upper = ca.MX.sym("g", n), ca.MX.sym("lba", rows), ca.MX.sym("uba", rows)
+        variable_lower, variable_upper = ca.MX.sym("lbx", n), ca.MX.sym("ubx", n)
+        matrix = ca.MX(sparsity, ca.mtimes(_casadi_matrix(nonzeros_of_factors), factors))
+        result = conic(h=hessian, g=gradient, a=matrix, lba=lower, uba=upper, lbx=variable_lower, ubx=variable_upper)
+        self.linearised = ca.Function(
+            "linearised_step", [factors, gradient, lower, upper, variable_lower, variable_upper],
+            [result["x"], result["lam_a"]],
         )
 
     def _certifies(self, x: np.ndarray, multipliers: np.ndarray, centre: np.ndarray, radius: float) -> bool:
@@ -351,19 +398,28 @@ class _PiqpBackend:
             and np.max(np.abs(momentum)) <= 4.0 * solver.soft_weight
         )
 
-    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius, centre):
+    def solve(self, factors, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius, centre):
         solver = self.solver
         n, rows = solver.problem.variable_count, solver.tangent_start
-        result = self.linearised_conic(
-            h=self.linearised_hessian, g=gradient[:n],
-            a=ca.DM(self.linearised_sparsity, solver.linearised_pattern.data(values[solver.linearised_entries])),
-            lba=np.maximum(lower[:rows], -INFINITY), uba=np.minimum(upper[:rows], INFINITY),
-            lbx=np.maximum(variable_lower[:n], -INFINITY), ubx=np.minimum(variable_upper[:n], INFINITY),
-        )
-        if self.linearised_conic.stats()["success"]:
-            x = np.array(result["x"]).ravel()
-            if self._certifies(x, np.array(result["lam_a"]).ravel(), centre, radius):
+        try:
+            x, multipliers = self.linearised(
+                factors, gradient[:n], np.maximum(lower[:rows], -INFINITY), np.minimum(upper[:rows], INFINITY),
+                np.maximum(variable_lower[:n], -INFINITY), np.minimum(variable_upper[:n], INFINITY),
+            )
+        except RuntimeError:  # PIQP did not solve the linearised QP: the full one decides
+            x = None
+        if x is not None:
+            x = np.array(x).ravel()
+            if self._certifies(x, np.array(multipliers).ravel(), centre, radius):
                 return np.concatenate([x, np.zeros(len(z) - n)]), 0, True
+        if self.conic is None:
+            self.hessian = _casadi_matrix(solver.hessian)
+            self.sparsity = solver.pattern.sparsity()
+            self.conic = ca.conic(
+                "trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity},
+                {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)},
+            )
+        values = solver.values * factors[solver.classes]
         result = self.conic(
             h=self.hessian, g=gradient, a=ca.DM(self.sparsity, solver.pattern.data(values)),
             lba=np.maximum(lower, -INFINITY), uba=np.minimum(upper, INFINITY),
@@ -403,8 +459,9 @@ class _OsqpBackend:
             raise ConvexSolverError("the OSQP constraint matrix lost entries of its fixed pattern")
         return stacked
 
-    def solve(self, values, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius, centre):
+    def solve(self, factors, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius, centre):
         solver = self.solver
+        values = solver.values * factors[solver.classes]
         lower = np.concatenate([lower, variable_lower[self.bounded]])
         upper = np.concatenate([upper, variable_upper[self.bounded]])
         matrix = self._stack(values)
