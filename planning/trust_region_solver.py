@@ -52,19 +52,22 @@ radius shrinks by 0.15^i. Rows of a single variable (unilateral normal forces,
 reach boxes) are passed as variable bounds. The constraint matrix has one
 sparsity pattern for every iteration (the linearisation changes values only),
 assembled once from triplets; each iteration only recomputes the values. The
-CasADi ``conic`` functions (full and linearised) are built once per solve.
+CasADi ``conic`` functions (linearised, and full when first needed) are built once
+per solve; the linearised one takes the value factors and forms its constraint
+nonzeros ``W factors`` inside CasADi.
 
 Each convex problem is a QP solved by PIQP (a proximal interior-point method,
 sparse LDL^T of the condensed KKT system) through CasADi's ``conic`` interface,
-to PIQP's default tolerances (its residuals are ~1e-12). ``qp_solver="osqp"``
+to PIQP's absolute tolerance 1e-8 and a relative one of 1e-7 (its dynamics
+residuals come out ~1e-11 N, the friction rows exact). ``qp_solver="osqp"``
 solves the full relaxed QPs by OSQP (ADMM, warm started from the previous
 primal-dual pair, polished; when polishing fails a QP is solved again to 1e-6),
 kept as the second solver of the tests. Measured (bench/bench_centroidal.py, two
-shared cores): PIQP about 13 interior-point steps and 0.1 s (platforms) / 0.25 s
+shared cores): PIQP 10 to 11 interior-point steps and 0.1 s (platforms) / 0.2 s
 (stairs) per linearised QP; OSQP 0.7 s / 4 s per full QP (1100 / 4000 ADMM
-iterations in all). Explicit total-force variables, cone-edge force weights
-(friction rows as bounds) and looser PIQP tolerances were measured and not kept:
-no gain, 2x slower (denser Hessian), and the same step count.
+iterations in all). Explicit total-force variables and cone-edge force weights
+(friction rows as bounds) were measured and not kept: no gain, and 2x slower
+(a denser Hessian).
 """
 
 from __future__ import annotations
@@ -87,6 +90,8 @@ QP_SOLVERS = ("piqp", "osqp")
 PIQP_OPTIONS = {  # measured on platforms and stairs against the defaults:
     "kkt_solver": "sparse_ldlt_cond",  # the condensed KKT system: half the time of the default "sparse_ldlt"
     "preconditioner_iter": 2,  # 2 Ruiz equilibration passes instead of 10: 8 % less time, the same objectives to 1e-8
+    "eps_rel": 1e-7,  # instead of 1e-9 (eps_abs stays 1e-8): 10-11 steps per QP instead of 12-13, J the same to 2e-9,
+    # dynamics residuals ~1e-11 N and friction violations 0 on platforms and stairs (measured)
 }
 OSQP_RHO = 1.0  # initial ADMM step: fewer iterations than the default 0.1 on these problems (measured)
 OSQP_MAX_ITERATIONS = 200000
@@ -437,7 +442,8 @@ class _PiqpBackend:
 def _casadi_matrix(matrix: sp.csc_matrix) -> ca.DM:
     matrix = sp.csc_matrix(matrix)
     matrix.sort_indices()
-    return ca.DM(ca.Sparsity(*matrix.shape, matrix.indptr.tolist(), matrix.indices.tolist()), matrix.data)
+    sparsity = ca.Sparsity(*matrix.shape, matrix.indptr.tolist(), matrix.indices.tolist())
+    return ca.DM(sparsity, matrix.data.tolist())  # from a list: twice as fast as from the array (measured)
 
 
 class _OsqpBackend:

@@ -110,8 +110,9 @@ def test_certified_linearised_qp_is_the_relaxed_qp(step_solution, monkeypatch):
     full = TrustRegionSolver(problem).solve()
     assert not any(entry["linearised"] for entry in full.history)
     assert full.iterations == report.iterations
-    assert np.max(np.abs(full.x - report.x)) < 1e-7
-    assert full.objective == pytest.approx(report.objective, rel=1e-9)
+    # The same optimum to PIQP's tolerance (relative 1e-7: corner forces to ~5e-6 m g, J to 1e-8).
+    assert np.max(np.abs(full.x - report.x)) < 2e-5
+    assert full.objective == pytest.approx(report.objective, rel=1e-7)
 
 
 def test_certificate_refuses_a_cheap_relaxation(step_solution):
