@@ -53,8 +53,7 @@ reach boxes) are passed as variable bounds. The constraint matrix has one
 sparsity pattern for every iteration (the linearisation changes values only),
 assembled once from triplets; each iteration only recomputes the values. The
 CasADi ``conic`` functions (linearised, and full when first needed) are built once
-per solve; the linearised one takes the value factors and forms its constraint
-nonzeros ``W factors`` inside CasADi.
+per solve; each call passes the new nonzeros, gradient and bounds only.
 
 Each convex problem is a QP solved by PIQP (a proximal interior-point method,
 sparse LDL^T of the condensed KKT system) through CasADi's ``conic`` interface,
@@ -360,34 +359,17 @@ class _PiqpBackend:
     Each iteration first solves the linearised QP (the relaxation with every auxiliary at
     zero, the tangent rows left out) and keeps its solution when it satisfies the KKT
     conditions of the full relaxed QP (``_certifies``); otherwise it solves the full QP,
-    whose CasADi function is built at its first use. The linearised QP is one CasADi
-    function of the value factors (1, r, F0, lever0): its constraint nonzeros are the
-    sparse product ``W factors`` evaluated inside CasADi, and its Hessian is a constant."""
+    whose CasADi function is built at its first use."""
 
     def __init__(self, solver: TrustRegionSolver):
         self.solver = solver
         self.conic = None
-        problem = solver.problem
-        n, rows = problem.variable_count, solver.tangent_start
-        pattern, entries = solver.linearised_pattern, solver.linearised_entries
-        factor_count = 2 + 6 * problem.interval_count
-        nonzeros_of_factors = sp.csr_matrix(
-            (solver.values[entries], (pattern.slot, solver.classes[entries])), shape=(pattern.nnz, factor_count)
-        )
-        hessian = _casadi_matrix(solver.hessian[:n, :n])
-        sparsity = pattern.sparsity()
-        conic = ca.conic(
-            "linearised_qp", "piqp", {"h": hessian.sparsity(), "a": sparsity},
-            {"error_on_fail": True, "piqp": dict(PIQP_OPTIONS)},
-        )
-        factors = ca.MX.sym("factors", factor_count)
-        gradient, lower, upper = ca.MX.sym("g", n), ca.MX.sym("lba", rows), ca.MX.sym("uba", rows)
-        variable_lower, variable_upper = ca.MX.sym("lbx", n), ca.MX.sym("ubx", n)
-        matrix = ca.MX(sparsity, ca.mtimes(_casadi_matrix(nonzeros_of_factors), factors))
-        result = conic(h=hessian, g=gradient, a=matrix, lba=lower, uba=upper, lbx=variable_lower, ubx=variable_upper)
-        self.linearised = ca.Function(
-            "linearised_step", [factors, gradient, lower, upper, variable_lower, variable_upper],
-            [result["x"], result["lam_a"]],
+        n = solver.problem.variable_count
+        self.linearised_hessian = _casadi_matrix(solver.hessian[:n, :n])
+        self.linearised_sparsity = solver.linearised_pattern.sparsity()
+        self.linearised_conic = ca.conic(
+            "linearised_qp", "piqp", {"h": self.linearised_hessian.sparsity(), "a": self.linearised_sparsity},
+            {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)},
         )
 
     def _certifies(self, x: np.ndarray, multipliers: np.ndarray, centre: np.ndarray, radius: float) -> bool:
@@ -406,16 +388,16 @@ class _PiqpBackend:
     def solve(self, factors, gradient, lower, upper, variable_lower, variable_upper, z, iteration, radius, centre):
         solver = self.solver
         n, rows = solver.problem.variable_count, solver.tangent_start
-        try:
-            x, multipliers = self.linearised(
-                factors, gradient[:n], np.maximum(lower[:rows], -INFINITY), np.minimum(upper[:rows], INFINITY),
-                np.maximum(variable_lower[:n], -INFINITY), np.minimum(variable_upper[:n], INFINITY),
-            )
-        except RuntimeError:  # PIQP did not solve the linearised QP: the full one decides
-            x = None
-        if x is not None:
-            x = np.array(x).ravel()
-            if self._certifies(x, np.array(multipliers).ravel(), centre, radius):
+        values = solver.values * factors[solver.classes]
+        nonzeros = solver.linearised_pattern.data(values[solver.linearised_entries])
+        result = self.linearised_conic(
+            h=self.linearised_hessian, g=gradient[:n], a=ca.DM(self.linearised_sparsity, nonzeros.tolist()),
+            lba=np.maximum(lower[:rows], -INFINITY), uba=np.minimum(upper[:rows], INFINITY),
+            lbx=np.maximum(variable_lower[:n], -INFINITY), ubx=np.minimum(variable_upper[:n], INFINITY),
+        )
+        if self.linearised_conic.stats()["success"]:  # else the full QP decides
+            x = np.array(result["x"]).ravel()
+            if self._certifies(x, np.array(result["lam_a"]).ravel(), centre, radius):
                 return np.concatenate([x, np.zeros(len(z) - n)]), 0, True
         if self.conic is None:
             self.hessian = _casadi_matrix(solver.hessian)
@@ -424,9 +406,8 @@ class _PiqpBackend:
                 "trust_region_qp", "piqp", {"h": self.hessian.sparsity(), "a": self.sparsity},
                 {"error_on_fail": False, "piqp": dict(PIQP_OPTIONS)},
             )
-        values = solver.values * factors[solver.classes]
         result = self.conic(
-            h=self.hessian, g=gradient, a=ca.DM(self.sparsity, solver.pattern.data(values)),
+            h=self.hessian, g=gradient, a=ca.DM(self.sparsity, solver.pattern.data(values).tolist()),
             lba=np.maximum(lower, -INFINITY), uba=np.minimum(upper, INFINITY),
             lbx=np.maximum(variable_lower, -INFINITY), ubx=np.minimum(variable_upper, INFINITY),
         )
