@@ -127,6 +127,20 @@ def test_certificate_refuses_a_cheap_relaxation(step_solution):
     assert report.history[0]["gap"] > 1.0
 
 
+def test_binding_trust_region_is_not_certified(step_solution):
+    """From r_0 = 0.3 the static guess is further than r / 2 from the first relaxed optimum: the
+    linearised solution leaves the flat part of the envelopes, so the full relaxed QP is solved,
+    and its steps stay inside the shrinking regions."""
+    problem, wide, _ = step_solution
+    solver = TrustRegionSolver(problem)
+    solver.initial_radius = 0.3
+    report = solver.solve()
+    assert not report.history[0]["linearised"]
+    assert all(entry["step"] <= entry["radius"] * (1.0 + 1e-9) for entry in report.history)
+    assert report.history[-1]["gap"] <= problem.settings.relaxation_tolerance
+    assert report.objective >= wide.objective * (1.0 - 1e-9)  # here the shrinking radius stops it short of the optimum
+
+
 def test_unknown_qp_solver_is_refused():
     with pytest.raises(ValueError, match="unknown QP solver 'gurobi'"):
         TrustRegionSolver(static_double_support_problem(), qp_solver="gurobi")
