@@ -86,4 +86,5 @@ def test_quick_reproduction_end_to_end_with_the_real_stages(tmp_path):
     assert all(f"### {title}:" in text for title in TABLE_TITLES)
     assert "13 runs (13 computed, 0 from the cache)" in text
     assert code == 0, "\n".join(line for line in lines if line.startswith("reproduce:"))
-    assert "†" not in text
+    # No controller label carries the early-end marker (the legend line explains the marker).
+    assert " †" not in text.replace("`†`", ""), [line for line in text.splitlines() if " †" in line][:3]
