@@ -209,7 +209,8 @@ class AccelerationFormulation:
 
     def torques(self, evaluation: RobotEvaluation, acceleration: np.ndarray, forces: np.ndarray) -> np.ndarray:
         """``(M dv + h - J_c^T G f)[6:]`` with ``f`` the forces of the contacts active at the last build."""
-        generalised = evaluation.mass_matrix @ acceleration + evaluation.nonlinear_effects - self._layout.force_map @ forces
+        generalised = evaluation.mass_matrix @ acceleration + evaluation.nonlinear_effects
+        generalised -= self._layout.force_map @ forces
         return generalised[6:]
 
     def solve(self, evaluation: RobotEvaluation, program: QuadraticProgram | None = None) -> InverseDynamicsSolution:

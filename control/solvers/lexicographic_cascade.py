@@ -281,7 +281,8 @@ class LexicographicCascade:
                 level_solutions.append(x.copy())  # no freedom left: the level cannot act
                 continue
             if k == 0:  # N = I, x = 0
-                A, reduced, values, residual = level.matrix, inequality_matrix, np.zeros(len(inequality_lower)), level.target
+                A, reduced, residual = level.matrix, inequality_matrix, level.target
+                values = np.zeros(len(inequality_lower))
             else:
                 A, reduced = level.matrix @ basis, inequality_matrix @ basis
                 values, residual = inequality_matrix @ x, level.target - level.matrix @ x
