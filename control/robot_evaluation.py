@@ -1,7 +1,8 @@
 """One pinocchio evaluation of TALOS per control step, shared by every task and contact.
 
-At a state (q, v) we compute once, with ``pin.computeAllTerms`` and
-``pin.computeCentroidalMomentumTimeVariation`` at zero acceleration:
+At a state (q, v) we compute once, with ``pin.computeAllTerms`` (whose forward
+pass is at zero acceleration, so that it also leaves the drifts in ``data.a``
+and the centroidal map's rate ``dA_G`` in ``data.dAg``):
 
 - the joint-space inertia ``M`` (38x38, kg, kg m, kg m^2; symmetrised because
   pinocchio fills only its upper triangle) and the non-linear effects
@@ -10,7 +11,8 @@ At a state (q, v) we compute once, with ``pin.computeAllTerms`` and
 - the centre of mass ``c`` (m), its Jacobian ``J_c`` (3x38) and the centroidal
   momentum matrix ``A_G`` (6x38), with ``h_G = A_G v = [m dc, k_c]``,
 - the drifts: the classical frame accelerations at ``dv = 0`` (``dJ v``) read from
-  ``data.a``, and ``dA_G v`` (the centroidal momentum rate at ``dv = 0``), whose
+  ``data.a``, and ``dA_G v`` (the centroidal momentum rate at ``dv = 0``, which
+  ``pin.computeCentroidalMomentumTimeVariation`` at zero acceleration gives too), whose
   linear part divided by the mass is the CoM drift ``dJ_c v`` (m/s^2).
 
 Frame quantities are expressed LOCAL_WORLD_ALIGNED: the origin velocity of the
@@ -44,7 +46,6 @@ class RobotEvaluation:
         self.mass = robot.mass
         self.q = np.array(robot.half_sitting)
         self.v = np.zeros(robot.nv)
-        self._zero_acceleration = np.zeros(robot.nv)
         self._frame_cache: dict[int, tuple] = {}
         self._strict_lower = np.tril_indices(robot.nv, -1)
         self._no_drift = np.full(6, np.nan)
@@ -63,8 +64,6 @@ class RobotEvaluation:
             self._frame_cache.clear()
             return
         pin.computeAllTerms(model, data, self.q, self.v)
-        # Zero-acceleration forward pass: fills data.a with the drifts and data.dhg with dA_G v.
-        pin.computeCentroidalMomentumTimeVariation(model, data, self.q, self.v, self._zero_acceleration)
         mass_matrix = data.M.copy()
         mass_matrix[self._strict_lower] = mass_matrix.T[self._strict_lower]  # mirror the upper triangle
         self.mass_matrix = mass_matrix
@@ -74,8 +73,7 @@ class RobotEvaluation:
         self.centroidal_matrix = data.Ag.copy()
         momentum = data.hg
         self.centroidal_momentum = np.concatenate([momentum.linear, momentum.angular])
-        rate = data.dhg
-        self.centroidal_drift = np.concatenate([rate.linear, rate.angular])
+        self.centroidal_drift = data.dAg @ self.v  # [linear; angular], like h_G
         self.com_velocity = self.centroidal_momentum[:3] / self.mass
         self.com_drift = self.centroidal_drift[:3] / self.mass
         self._frame_cache.clear()
