@@ -121,8 +121,13 @@ class RigidContact:
         """Pyramid rows ``(+-t_k - mu n) . f_i`` (16), corner normals ``n . f_i`` (4), total ``n . sum f_i`` (1)."""
         tangent_1, tangent_2, normal = rotation[:, 0], rotation[:, 1], rotation[:, 2]
         faces = np.array([tangent_1, -tangent_1, tangent_2, -tangent_2]) - self.friction_coefficient * normal
-        corners = np.eye(CORNER_COUNT)
-        return np.vstack([np.kron(corners, faces), np.kron(corners, normal), np.tile(normal, CORNER_COUNT)])
+        rows = np.zeros((INEQUALITY_ROWS, FORCE_SIZE))
+        for i in range(CORNER_COUNT):
+            block = slice(3 * i, 3 * i + 3)
+            rows[4 * i : 4 * i + 4, block] = faces
+            rows[4 * CORNER_COUNT + i, block] = normal
+            rows[-1, block] = normal
+        return rows
 
     def schedule(self, time: float, intervals: np.ndarray) -> None:
         """Set ``active`` and ``ramp_factor`` from the planned stance intervals [start, end) (s)."""
