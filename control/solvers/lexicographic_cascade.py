@@ -97,7 +97,7 @@ def null_space(matrix: np.ndarray, rank_tolerance: float, scale: float | None = 
         return np.eye(columns)
     if rows < columns and scale is not None:
         factor, reflectors, _, info = lapack.dgeqrf(matrix.T)
-        if info == 0 and np.min(np.abs(np.diagonal(factor))) > rank_tolerance * scale:
+        if info == 0 and np.abs(factor.diagonal()).min() > rank_tolerance * scale:
             padded = np.zeros((columns, columns), order="F")
             padded[:, :rows] = factor
             orthogonal, _, info = lapack.dorgqr(padded, reflectors, overwrite_a=1)
@@ -322,7 +322,7 @@ class LexicographicCascade:
             x = step.copy() if k == 0 else x + basis @ step
             level_solutions.append(x.copy())
             if k < last:
-                scale = float(np.linalg.norm(level.matrix))  # Frobenius: no second SVD
+                scale = float(np.sqrt(np.vdot(level.matrix, level.matrix)))  # Frobenius norm: no second SVD
                 kernel = null_space(A, self.rank_tolerance, scale)
                 basis = kernel if k == 0 else basis @ kernel
         return CascadeResult(x, level_solutions, total_time, iterations, failed_levels, qp_levels)
