@@ -39,6 +39,7 @@ class TSIDProblem:
         self.robot = robot
         self.gains = gains
         self.evaluation = RobotEvaluation(robot)
+        self._held_source, self._held = None, {}
         g = gains
         self.contacts = [
             RigidContact(
@@ -91,14 +92,11 @@ class TSIDProblem:
     ) -> None:
         """``soles``: sole placements replacing the planned ones, turning at ``sole_angular_velocities``
         (world, rad/s) for the contacts (the position scheme's foot damping)."""
-        final_time = float(reader.reference.time[-1])
+        held = self._held_intervals(reader.reference)
         for contact, task in zip(self.contacts, self.foot_tasks):
             foot = sample.feet[contact.name]
             placement = foot.placement if soles is None else soles[contact.name]
-            # A stance that lasts to the end of the plan is held, not released: no ramp-down there.
-            intervals = np.array(reader.reference.contact_intervals[contact.name], dtype=float).reshape(-1, 2)
-            intervals[intervals[:, 1] >= final_time - 1e-9, 1] = np.inf
-            contact.schedule(sample.time, intervals)
+            contact.schedule(sample.time, held[contact.name])
             contact.reference = placement
             contact.reference_velocity = np.zeros(6)
             if sole_angular_velocities is not None:
@@ -107,6 +105,19 @@ class TSIDProblem:
         self.com_task.set_reference(*com)
         self.waist_task.set_reference(sample.waist_rotation, sample.waist_angular_velocity, np.zeros(3))
         self.momentum_task.set_reference(np.zeros(3), np.zeros(3))
+
+    def _held_intervals(self, reference) -> dict[str, np.ndarray]:
+        """The stance intervals of ``reference``, one that lasts to the end of the plan held (end
+        at infinity): not released, no ramp-down there. Computed once per reference."""
+        if self._held_source is not reference:
+            final_time = float(reference.time[-1])
+            self._held = {}
+            for foot, planned in reference.contact_intervals.items():
+                intervals = np.array(planned, dtype=float).reshape(-1, 2)
+                intervals[intervals[:, 1] >= final_time - 1e-9, 1] = np.inf
+                self._held[foot] = intervals
+            self._held_source = reference
+        return self._held
 
     def solve(self, q: np.ndarray, v: np.ndarray) -> InverseDynamicsSolution:
         self.evaluation.update(q, v)
