@@ -85,8 +85,8 @@ class FootDamping:
         local = placement.rotation.T @ (np.asarray(desired_zmp, dtype=float) - placement.translation)
         margin = self.gains.margin
         return np.array([
-            np.clip(local[0], self.sole.x_min + margin, self.sole.x_max - margin),
-            np.clip(local[1], self.sole.y_min + margin, self.sole.y_max - margin),
+            min(max(local[0], self.sole.x_min + margin), self.sole.x_max - margin),
+            min(max(local[1], self.sole.y_min + margin), self.sole.y_max - margin),
             0.0,
         ])
 
@@ -116,8 +116,9 @@ class FootDamping:
             if g.admittance > 0.0 and foot in planned and force[2] > g.minimum_force:
                 moment = reference.rotation.T @ wrench[3:]
                 cop = self.desired_cop(reference, desired_zmp, len(planned) == 1)
-                error = moment - np.cross(cop, force)
-                rate[:2] += g.admittance * error[:2]
+                # roll and pitch rows of tau - (p_d x f), the desired CoP p_d lying in the sole plane
+                rate[0] += g.admittance * (moment[0] - cop[1] * force[2])
+                rate[1] += g.admittance * (moment[1] + cop[0] * force[2])
             previous_angle = angle
             angle = np.clip(angle + rate * dt, -g.maximum_angle, g.maximum_angle)
             angle[2] = 0.0
