@@ -5,7 +5,8 @@ Units: velocity-level proportional gains (IK) in 1/s; acceleration-level gains
 ``K_p,dcm`` (1/s), ``K_i,dcm`` (1/s^2), ``K_z,dcm`` (1/s); the admittance gain
 ``K_p,adm`` in 1/s^2. TSID weights are dimensionless relative weights
 (section III-B). Where Table I gives two values ("20cm stairs"), the flat-walk
-value is the default and ``for_scenario`` picks the other on stairs/platforms.
+value is the default and ``for_scenario`` picks the other on stairs/platforms
+(and, for the IK, on the faster 20 cm walk, see ``IK_STAIRS_COLUMN``).
 
 The per-joint TSID posture gains (bottom of Table I) are given per limb: legs
 (6 joints, each leg), torso (2), arms (7 joints + gripper, each arm), head (2);
@@ -23,6 +24,11 @@ TORSO_POSTURE_KP = (100.0, 100.0)
 ARM_POSTURE_KP = (50.0, 10.0, 10.0, 10.0, 50.0, 10.0, 10.0, 10.0)
 HEAD_POSTURE_KP = (100.0, 100.0)
 ROUGH_TERRAIN = ("platforms", "stairs")
+# The paper ran no table on walk20_fast. With the 20 cm column the IK rocks on the outer sole edges there
+# (measured ZMP +-15 cm, the edge) and falls 2.7 s after the walk when its last stance is held; with the
+# stairs column it settles (and walk20 too would: CoM error 0.22 instead of 0.49 cm; walk20 keeps the
+# paper's column).
+IK_STAIRS_COLUMN = ROUGH_TERRAIN + ("walk20_fast",)
 
 
 def tsid_posture_gains() -> np.ndarray:
@@ -54,7 +60,7 @@ class IKGains:
     stabilizer: StabilizerGains = field(default_factory=StabilizerGains)
 
     def for_scenario(self, scenario: str) -> "IKGains":
-        if scenario in ROUGH_TERRAIN:
+        if scenario in IK_STAIRS_COLUMN:
             return replace(self, stabilizer=replace(self.stabilizer, admittance=45.0, dcm_proportional=25.0))
         return self
 

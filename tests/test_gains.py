@@ -11,6 +11,8 @@ def test_table_one_values():
     assert (ik.com, ik.com_height, ik.waist, ik.feet, ik.posture) == (100, 100, 300, 1000, 100)
     assert (ik.stabilizer.admittance, ik.stabilizer.dcm_proportional) == (15, 8)
     assert IKGains().for_scenario("stairs").stabilizer.admittance == 45
+    assert IKGains().for_scenario("walk20_fast").stabilizer.dcm_proportional == 25
+    assert IKGains().for_scenario("walk20").stabilizer == IKGains().stabilizer
     position = tsid_position_gains()
     assert (position.com, position.com_damping, position.feet, position.contacts) == (1000, 300, 2000, 30)
     torque = tsid_torque_gains("walk20")
