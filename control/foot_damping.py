@@ -61,7 +61,7 @@ class FootDampingGains:
     maximum_angle: float = 0.15  # rad
     minimum_force: float = 100.0  # N of normal force below which a foot is not damped
     margin: float = 0.01  # m, desired CoP kept this far inside the sole
-    carry_time: float = 0.05  # s, lag of a swinging foot behind the stance sole's motion X
+    carry_time: float = 0.02  # s, lag of a swinging foot behind the stance sole's motion X
 
 
 class FootDamping:
