@@ -78,13 +78,7 @@ class Layout:
 
     active: tuple[int, ...]
     force_map: np.ndarray  # J_c^T G of the active contacts (38, 12 k)
-    hessian: np.ndarray
-    gradient: np.ndarray
-    equality_matrix: np.ndarray
-    equality_vector: np.ndarray
-    inequality_matrix: np.ndarray
-    inequality_lower: np.ndarray
-    inequality_upper: np.ndarray
+    program: QuadraticProgram  # its arrays are filled in place at every build
     bound_rows: slice
     torque_rows: slice
 
@@ -132,18 +126,20 @@ class AccelerationFormulation:
         layout = Layout(
             active=active,
             force_map=np.zeros((NV, nf)),
-            hessian=np.zeros((n, n)),
-            gradient=np.zeros(n),
-            equality_matrix=np.zeros((6 + 6 * nc, n)),
-            equality_vector=np.zeros(6 + 6 * nc),
-            inequality_matrix=np.zeros((rows, n)),
-            inequality_lower=np.zeros(rows),
-            inequality_upper=np.zeros(rows),
+            program=QuadraticProgram(
+                hessian=np.zeros((n, n)),
+                gradient=np.zeros(n),
+                equality_matrix=np.zeros((6 + 6 * nc, n)),
+                equality_vector=np.zeros(6 + 6 * nc),
+                inequality_matrix=np.zeros((rows, n)),
+                inequality_lower=np.zeros(rows),
+                inequality_upper=np.zeros(rows),
+            ),
             bound_rows=bound_rows,
             torque_rows=slice(bound_rows.stop, bound_rows.stop + torque_rows),
         )
-        layout.inequality_matrix[bound_rows, 6:NV] = np.eye(NV - 6)
-        layout.hessian[NV:, NV:] = self.force_regularisation * np.eye(nf)
+        layout.program.inequality_matrix[bound_rows, 6:NV] = np.eye(NV - 6)
+        layout.program.hessian[NV:, NV:] = self.force_regularisation * np.eye(nf)
         return layout
 
     def build(self, evaluation: RobotEvaluation) -> QuadraticProgram:
@@ -154,9 +150,10 @@ class AccelerationFormulation:
         self._layout = layout
         M, h = evaluation.mass_matrix, evaluation.nonlinear_effects
         force_map = layout.force_map  # J_c^T G, (38, nf)
-        equality_matrix, equality_vector = layout.equality_matrix, layout.equality_vector
-        inequality_matrix = layout.inequality_matrix
-        lower, upper = layout.inequality_lower, layout.inequality_upper
+        program = layout.program
+        equality_matrix, equality_vector = program.equality_matrix, program.equality_vector
+        inequality_matrix = program.inequality_matrix
+        lower, upper = program.inequality_lower, program.inequality_upper
         for k, (contact, foot_task) in enumerate(zip(self.contacts, self.foot_tasks)):
             if contact.active:
                 jacobian, target = contact.acceleration_constraint(evaluation)
@@ -199,11 +196,10 @@ class AccelerationFormulation:
             np.multiply(task_rows.matrix, root, out=stacked[start:stop])
             np.multiply(task_rows.target, root, out=targets[start:stop])
             start = stop
-        hessian, gradient = layout.hessian, layout.gradient
+        hessian, gradient = program.hessian, program.gradient
         np.matmul(stacked.T, stacked, out=hessian[:NV, :NV])
         hessian[:NV, :NV] += self._regularisation
         np.matmul(stacked.T, -targets, out=gradient[:NV])
-        program = QuadraticProgram(hessian, gradient, equality_matrix, equality_vector, inequality_matrix, lower, upper)
         self.last_program = program
         return program
 
