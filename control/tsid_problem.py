@@ -107,15 +107,9 @@ class TSIDProblem:
         self.momentum_task.set_reference(np.zeros(3), np.zeros(3))
 
     def _held_intervals(self, reference) -> dict[str, np.ndarray]:
-        """The stance intervals of ``reference``, one that lasts to the end of the plan held (end
-        at infinity): not released, no ramp-down there. Computed once per reference."""
+        """``reference.held_contact_intervals`` of each foot, computed once per reference."""
         if self._held_source is not reference:
-            final_time = float(reference.time[-1])
-            self._held = {}
-            for foot, planned in reference.contact_intervals.items():
-                intervals = np.array(planned, dtype=float).reshape(-1, 2)
-                intervals[intervals[:, 1] >= final_time - 1e-9, 1] = np.inf
-                self._held[foot] = intervals
+            self._held = {foot: reference.held_contact_intervals(foot) for foot in reference.contact_intervals}
             self._held_source = reference
         return self._held
 

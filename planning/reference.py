@@ -137,15 +137,19 @@ class Reference:
     def duration(self) -> float:
         return float(self.time[-1] - self.time[0])
 
+    def held_contact_intervals(self, foot: str) -> np.ndarray:
+        """The stance intervals (K, 2) of ``foot``, one that lasts to the end of the plan held: its end
+        is +inf (the robot keeps standing on it; a controller neither releases nor unloads it)."""
+        intervals = np.array(self.contact_intervals[foot], dtype=float).reshape(-1, 2)
+        intervals[intervals[:, 1] >= float(self.time[-1]) - 1e-12, 1] = np.inf
+        return intervals
+
     def in_contact(self, foot: str, time: np.ndarray | float) -> np.ndarray:
-        """Whether ``foot`` is planned in contact at ``time`` (array of bool)."""
+        """Whether ``foot`` is planned in contact at ``time`` (array of bool); the final stance is held."""
         time = np.atleast_1d(np.asarray(time, dtype=float))
         result = np.zeros(time.shape, dtype=bool)
-        final_time = float(self.time[-1])
-        for start, end in self.contact_intervals[foot]:
-            # A stance that lasts to the end of the plan includes its last sample.
-            closing = end >= final_time - 1e-12
-            result |= (time >= start - 1e-12) & ((time < end - 1e-12) | (closing & (time <= end + 1e-12)))
+        for start, end in self.held_contact_intervals(foot):
+            result |= (time >= start - 1e-12) & (time < end - 1e-12)
         return result
 
     def contact(self, foot: str) -> np.ndarray:
