@@ -36,6 +36,12 @@ class ControlError(RuntimeError):
         super().__init__(f"t = {time:.3f} s: {problem}")
 
 
+def require_finite_state(time: float, state: "MeasuredState") -> None:
+    """Refuse a measured state with a NaN or infinite coordinate (``ControlError`` at ``time``)."""
+    if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
+        raise ControlError(time, "measured state holds non-finite values")
+
+
 @dataclass
 class Command:
     """One control period's command to the plant."""

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from control.com_admittance import CoMAdmittance
-from control.command import ControlError
+from control.command import require_finite_state
 from control.dcm_controller import DCMController
 from control.foot_damping import FootDamping, FootDampingGains
 from control.gains import StabilizerGains
@@ -69,11 +69,9 @@ class Stabilizer:
             sample.com_position, sample.com_velocity, sample.com_acceleration, zmp, self.desired_zmp
         )
 
-
     def stabilized(self, reader: ReferenceReader, centroid, time_now: float, state, reference_index: int) -> StabilizedReference:
         """Fig. 2 on the measured state: DCM PI, CoM admittance, then foot damping, for sample ``reference_index``."""
-        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
-            raise ControlError(time_now, "measured state holds non-finite values")
+        require_finite_state(time_now, state)
         sample = reader.sample(reference_index)
         _, _, dcm = centroid.evaluate(state.q, state.v, self.dcm_controller.omega)
         com = self.step(sample, dcm, state.zmp)

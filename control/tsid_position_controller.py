@@ -50,9 +50,7 @@ class TSIDPositionController:
         self.v = np.zeros(self.robot.nv)
 
     def diagnostics(self) -> dict[str, int]:
-        """Steps whose QP was solved again without the joint acceleration bounds (and the torque limits)."""
-        formulation = self.problem.formulation
-        return {"relaxed_solves": formulation.relaxed_solves, "unbounded_torque_solves": formulation.unbounded_torque_solves}
+        return self.problem.formulation.diagnostics()
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()

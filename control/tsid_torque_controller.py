@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from control.command import Command, ControlError, ControllerInfo, StepTiming
+from control.command import Command, ControlError, ControllerInfo, StepTiming, require_finite_state
 from control.gains import TSIDGains, tsid_torque_gains
 from control.reference_sample import ReferenceReader
 from control.solvers.proxsuite_solver import ProxsuiteSolver
@@ -38,14 +38,11 @@ class TSIDTorqueController:
         self.reader = ReferenceReader(reference)
 
     def diagnostics(self) -> dict[str, int]:
-        """Steps whose QP was solved again without the joint acceleration bounds (and the torque limits)."""
-        formulation = self.problem.formulation
-        return {"relaxed_solves": formulation.relaxed_solves, "unbounded_torque_solves": formulation.unbounded_torque_solves}
+        return self.problem.formulation.diagnostics()
 
     def step(self, time_now: float, state, reference_index: int) -> Command:
         start = time.perf_counter()
-        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
-            raise ControlError(time_now, "measured state holds non-finite values")
+        require_finite_state(time_now, state)
         sample = self.reader.sample(reference_index)
         com = (sample.com_position, sample.com_velocity, sample.com_acceleration)
         self.problem.set_references(self.reader, sample, com)

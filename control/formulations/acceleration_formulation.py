@@ -247,6 +247,10 @@ class AccelerationFormulation:
             program.inequality_matrix, lower, upper,
         )
 
+    def diagnostics(self) -> dict[str, int]:
+        """Steps whose QP was solved again without the joint acceleration bounds (and the torque limits)."""
+        return {"relaxed_solves": self.relaxed_solves, "unbounded_torque_solves": self.unbounded_torque_solves}
+
     def force_map(self) -> np.ndarray:
         """``J_c^T G`` (38 x 12 k) of the k contacts active at the last build."""
         return self._layout.force_map.copy()
