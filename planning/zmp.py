@@ -33,6 +33,8 @@ def zmp_from_wrenches(
     points = np.asarray(points, dtype=float)
     forces = np.asarray(forces, dtype=float)
     moments = np.asarray(moments, dtype=float)
+    if points.ndim == 2:
+        return _zmp_of_one_instant(points.tolist(), forces.tolist(), moments.tolist(), float(plane_height))
     total_force = forces.sum(axis=-2)
     # Only the horizontal moment about the origin is needed: (tau + p x f)_x and _y, written out
     # because np.cross costs ~15 us on the simulator's per-millisecond (2, 3) arrays.
@@ -49,6 +51,26 @@ def zmp_from_wrenches(
     zmp[..., 2] = plane_height
     zmp[~valid] = np.nan
     return zmp
+
+
+def _zmp_of_one_instant(points: list, forces: list, moments: list, plane_height: float) -> np.ndarray:
+    """The same formula on one instant's k wrenches in Python floats.
+
+    The simulator asks for one ZMP per control period; on (2, 3) arrays numpy's per-call
+    overhead made the vectorised form cost ~12 us against ~2 us for this loop.
+    """
+    total_x = total_y = total_z = moment_x = moment_y = 0.0
+    for (px, py, pz), (fx, fy, fz), (mx, my, _) in zip(points, forces, moments):
+        total_x += fx
+        total_y += fy
+        total_z += fz
+        moment_x += mx + py * fz - pz * fy
+        moment_y += my + pz * fx - px * fz
+    if not total_z > MIN_NORMAL_FORCE:
+        return np.full(3, np.nan)
+    return np.array(
+        [(plane_height * total_x - moment_y) / total_z, (plane_height * total_y + moment_x) / total_z, plane_height]
+    )
 
 
 def centre_of_pressure(

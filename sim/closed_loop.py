@@ -10,8 +10,11 @@ the period ``[t_k, t_k+1)``. Row k of every channel is that instant.
 The run ends early, keeping the log so far, on: a fall (``fell``), a
 non-finite command or a ``ControlError`` (``controller_error``), a non-finite
 state or an integrator failure (``integrator_failed``). ``event_time`` is the
-instant of the event. Wall time is split between the controller, the rest of
-the Python side (sensing, logging) and Exudyn.
+instant of the event. The loop logs what the sensors give (q, v, wrenches,
+CoPs, ZMP, contacts); the CoM, its velocity, the angular momentum and the sole
+placements follow from (q, v) after the loop, within the run's wall time. Wall
+time is split between the controller, the rest of the Python side (sensing,
+fall checks, logging, derived channels) and Exudyn.
 """
 
 from __future__ import annotations
@@ -121,6 +124,7 @@ class _ClosedLoop:
             return self.end("integrator_failed", time, f"t = {time:.3f} s: non-finite state")
         self.log_plant(row, state)
         self.recorder.rows = row + 1
+        pin.forwardKinematics(self.model, self.data, state.q)
         fall = self.fall.check(self.data)
         if fall is not None:
             self.log_missing_actuation(row)
@@ -174,31 +178,48 @@ class _ClosedLoop:
         put(row, "desired_zmp", np.full(3, np.nan))
 
     def log_plant(self, row: int, state) -> None:
-        """Measured channels of one instant; time, DCM and the reference follow in ``finish``."""
+        """The sensors of one instant; what follows from (q, v) is derived in ``finish``."""
         put = self.recorder.put
-        model, data = self.model, self.data
         put(row, "q", state.q)
         put(row, "v", state.v)
         put(row, "zmp", state.zmp)
-        # One kinematic pass serves the CoM, the centroidal momentum and the sole frames.
-        com = pin.centerOfMass(model, data, state.q, state.v)
-        momentum = pin.computeCentroidalMomentum(model, data)
-        pin.updateFramePlacements(model, data)
-        put(row, "com", com)
-        put(row, "com_velocity", data.vcom[0])
-        put(row, "angular_momentum", momentum.angular)
         for foot in FOOT_NAMES:
-            placement = data.oMf[self.robot.feet[foot].sole_frame_id]
             put(row, f"{foot}_wrench", state.wrenches[foot])
             put(row, f"{foot}_cop", state.centres_of_pressure[foot])
             put(row, f"{foot}_contact", state.contacts[foot], dtype=bool)
-            put(row, f"{foot}_position", placement.translation)
-            put(row, f"{foot}_orientation", pin.Quaternion(placement.rotation).coeffs())
+
+    def kinematic_channels(self, configurations: np.ndarray, velocities: np.ndarray) -> dict[str, np.ndarray]:
+        """CoM, its velocity, centroidal angular momentum and sole placements of every logged row.
+
+        Computed after the run from the logged (q, v), not in the control loop: the same
+        pinocchio calls, without their per-period Python overhead in the real-time budget.
+        """
+        model, data = self.model, self.data
+        rows = len(configurations)
+        com = np.empty((rows, 3))
+        com_velocity = np.empty((rows, 3))
+        angular = np.empty((rows, 3))
+        feet = {foot: (np.empty((rows, 3)), np.empty((rows, 4))) for foot in FOOT_NAMES}
+        frames = [(self.robot.feet[foot].sole_frame_id,) + feet[foot] for foot in FOOT_NAMES]
+        for row in range(rows):
+            com[row] = pin.centerOfMass(model, data, configurations[row], velocities[row])
+            com_velocity[row] = data.vcom[0]
+            angular[row] = pin.computeCentroidalMomentum(model, data).angular
+            for frame, positions, orientations in frames:
+                placement = pin.updateFramePlacement(model, data, frame)
+                positions[row] = placement.translation
+                orientations[row] = pin.Quaternion(placement.rotation).coeffs()
+        channels = {"com": com, "com_velocity": com_velocity, "angular_momentum": angular}
+        for foot, (positions, orientations) in feet.items():
+            channels[f"{foot}_position"] = positions
+            channels[f"{foot}_orientation"] = orientations
+        return channels
 
     def finish(self) -> dict[str, np.ndarray]:
-        """All channels: the logged rows plus time, DCM and the reference at the same instants."""
+        """All channels: the logged rows plus their kinematics, time, DCM and the reference at the same instants."""
         channels = self.recorder.result()
         rows = self.recorder.rows
+        channels.update(self.kinematic_channels(channels["q"], channels["v"]))
         index = np.minimum(np.arange(rows), self.reference.sample_count - 1)
         reference = self.reference
         channels["time"] = np.arange(rows) * self.period
@@ -250,7 +271,11 @@ class _ClosedLoop:
             if not success and self.status == "completed":
                 last = (self.recorder.rows - 1) * self.period
                 self.end("integrator_failed", last, f"t = {last:.3f} s: integrator failed: {message}")
-        wall_time = clock.perf_counter() - wall_start
+        derive_start = clock.perf_counter()
+        channels = self.finish()
+        derive_time = clock.perf_counter() - derive_start
+        self.python_time += derive_time
+        wall_time = clock.perf_counter() - wall_start  # the derived channels count: a run ends with its log
         cpu_time = clock.process_time() - cpu_start
         simulated = max(self.recorder.rows - 1, 0) * self.period
         metadata = {
@@ -271,7 +296,8 @@ class _ClosedLoop:
             "cpu_time": cpu_time,
             "cpu_real_time_factor": simulated / cpu_time if cpu_time > 0 else None,
             "controller_wall_time": self.controller_time,
-            "python_wall_time": self.python_time,
+            "python_wall_time": self.python_time,  # controller, sensing, fall checks, logging, derived channels
+            "derived_channels_wall_time": derive_time,
             "exudyn_wall_time": max(wall_time - self.python_time, 0.0),
             "newton_iterations_per_step": plant.newton_iterations_per_step(),
             "exudyn_module": EXUDYN_MODULE_NAME,
@@ -284,7 +310,7 @@ class _ClosedLoop:
             # what a controller reports of its own numerics (e.g. QPs solved with relaxed bounds)
             "controller_diagnostics": _jsonable(getattr(self.controller, "diagnostics", dict)()),
         }
-        log = RunLog(channels=self.finish(), metadata=metadata)
+        log = RunLog(channels=channels, metadata=metadata)
         log.validate()
         return log
 

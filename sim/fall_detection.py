@@ -18,6 +18,7 @@ the lowest vertex height of all surfaces. The robot has fallen when
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +58,7 @@ class TerrainHeight:
         self.normals = np.array([s.normal for s in surfaces])
         self.offsets = np.array([s.offset for s in surfaces])
         self.lowest = float(min(s.vertices[:, 2].min() for s in surfaces))
+        self.highest = float(max(s.vertices[:, 2].max() for s in surfaces))  # no plane over its polygon is higher
         # Inward edge normals and offsets of each polygon's horizontal projection (counterclockwise
         # from above), padded to one (surfaces, edges, 2) array so that one product tests every edge.
         edge_count = max(len(s.vertices) for s in surfaces)
@@ -93,8 +95,30 @@ class FallDetector:
         self.frame_ids = [robot.waist_frame_id] + [robot.model.getFrameId(name) for name in MONITORED_BODIES]
 
     def check(self, data: pin.Data) -> str | None:
-        """Uses ``data.oMf`` (frame placements already updated for the configuration)."""
-        points = np.array([data.oMf[i].translation for i in self.frame_ids])
+        """Uses the joint placements ``data.oMi`` (forward kinematics done for the configuration)."""
+        model = self.robot.model
+        placements = [pin.updateFramePlacement(model, data, frame) for frame in self.frame_ids]
+        heights = [placement.translation[2] for placement in placements]
+        # No terrain point is higher than the highest vertex: bodies clear of it by the thresholds
+        # need no terrain query (the usual case; the query costs ~20 us per control period).
+        lowest_body = min(heights[1:])
+        if not (
+            math.isfinite(sum(heights))
+            and heights[0] - self.terrain.highest >= self.thresholds.base_height_min
+            and lowest_body - self.terrain.highest >= self.thresholds.body_clearance
+        ):
+            message = self._height_fall(np.array([placement.translation for placement in placements]))
+            if message is not None:
+                return message
+        vertical = placements[0].rotation[2, 2]  # cosine of the waist's tilt
+        if not np.isfinite(vertical):
+            return "non-finite body positions"
+        tilt = float(np.arccos(np.clip(vertical, -1.0, 1.0)))
+        if tilt > self.thresholds.base_tilt_max:
+            return f"waist tilted {np.degrees(tilt):.1f} degrees from the vertical (> {np.degrees(self.thresholds.base_tilt_max):.0f})"
+        return None
+
+    def _height_fall(self, points: np.ndarray) -> str | None:
         if not np.all(np.isfinite(points)):
             return "non-finite body positions"
         clearance = points[:, 2] - self.terrain(points)
@@ -103,8 +127,4 @@ class FallDetector:
         low = np.flatnonzero(clearance[1:] < self.thresholds.body_clearance)
         if low.size:
             return f"{MONITORED_BODIES[low[0]]} touches the terrain ({clearance[1 + low[0]]:.3f} m above it)"
-        vertical = data.oMf[self.frame_ids[0]].rotation[2, 2]  # cosine of the waist's tilt
-        tilt = float(np.arccos(np.clip(vertical, -1.0, 1.0)))
-        if tilt > self.thresholds.base_tilt_max:
-            return f"waist tilted {np.degrees(tilt):.1f} degrees from the vertical (> {np.degrees(self.thresholds.base_tilt_max):.0f})"
         return None

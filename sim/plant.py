@@ -145,6 +145,10 @@ class TalosPlant:
             foot: np.array([model.joints[j].idx_v for j in model.supports[robot.feet[foot].parent_joint_id][2:]])
             for foot in FOOT_NAMES
         }
+        self._leg_columns_by_index = [self._leg_columns[foot] for foot in FOOT_NAMES]
+        self._sole_frames = [robot.feet[foot].sole_frame_id for foot in FOOT_NAMES]
+        self._leg_transposed_jacobians = np.zeros((len(FOOT_NAMES), 6, 6))
+        self._leg_forces = np.zeros((len(FOOT_NAMES), 6, 1))
         self.simulation_settings = self._simulation_settings()
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.current_time = 0.0
@@ -186,37 +190,35 @@ class TalosPlant:
         return np.array(self.contact.general_contact.GetSystemODE2RhsContactForces(copy=True))
 
     def measure(self, time: float) -> MeasuredState:
-        """Sensors at the current instant (pinocchio convention)."""
+        """Sensors at the current instant (pinocchio convention).
+
+        Leaves ``self.data`` at the measured configuration: joint placements and Jacobians,
+        and the two sole frames' placements (the other frames are not updated).
+        """
         x, x_dot = self.coordinates()
         q, v = exudyn_to_pinocchio(x, x_dot)
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
         generalized = self.contact_generalized_force()
         # The leg's joint coordinates see only this sole's wrench: f_leg = J_leg^T w (one batched solve).
-        legs = np.stack(
-            [
-                pin.getFrameJacobian(model, data, self.robot.feet[foot].sole_frame_id, pin.LOCAL_WORLD_ALIGNED)[
-                    :, self._leg_columns[foot]
-                ].T
-                for foot in FOOT_NAMES
-            ]
-        )
-        solved = np.linalg.solve(legs, np.stack([generalized[self._leg_columns[foot]] for foot in FOOT_NAMES])[..., None])
+        legs, leg_forces = self._leg_transposed_jacobians, self._leg_forces
+        placements = []
+        for index, frame in enumerate(self._sole_frames):
+            placements.append(pin.updateFramePlacement(model, data, frame))
+            columns = self._leg_columns_by_index[index]
+            legs[index] = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:, columns].T
+            leg_forces[index, :, 0] = generalized[columns]
+        solved = np.linalg.solve(legs, leg_forces)[..., 0]
         wrenches, cops, contacts = {}, {}, {}
-        positions, forces, moments = [], [], []
+        threshold = self.settings.contact.contact_force_threshold
         for index, foot in enumerate(FOOT_NAMES):
-            frame = self.robot.feet[foot].sole_frame_id
-            wrench = solved[index, :, 0]
-            placement = data.oMf[frame]
-            rotation, position = placement.rotation, placement.translation
+            wrench = solved[index]
+            rotation, position = placements[index].rotation, placements[index].translation
             wrenches[foot] = wrench
-            contacts[foot] = bool(rotation[:, 2] @ wrench[:3] > self.settings.contact.contact_force_threshold)
+            contacts[foot] = bool(rotation[:, 2] @ wrench[:3] > threshold)
             cops[foot] = centre_of_pressure(rotation, position, wrench[:3], wrench[3:])
-            positions.append(position.copy())
-            forces.append(wrench[:3])
-            moments.append(wrench[3:])
-        zmp = zmp_from_wrenches(np.array(positions), np.array(forces), np.array(moments), self.zmp_plane_height)
+        positions = np.array([placement.translation for placement in placements])
+        zmp = zmp_from_wrenches(positions, solved[:, :3], solved[:, 3:], self.zmp_plane_height)
         return MeasuredState(
             time=time,
             q=q,

@@ -52,3 +52,24 @@ def test_a_waist_leaning_past_the_tilt_limit_is_a_fall(tilt_degrees, falls):
     assert (message is not None) == falls
     if falls:
         assert f"{tilt_degrees:.1f} degrees" in message
+
+
+def test_a_high_surface_elsewhere_is_no_fall_and_low_bodies_still_are():
+    # A 0.9 m box away from the robot defeats the "clear of the highest vertex" shortcut:
+    # the terrain below each body decides, as without the box.
+    robot = load_talos()
+    stance = flat_ground_stance(robot)
+    tower = box_surface("tower", np.array([3.0, 0.0, 0.9]), np.array([0.4, 0.4, 0.9]), 0.0, 0.0, 0.0, 0.8)
+    detector = FallDetector(robot, tuple(stance.surfaces) + (tower,), FallThresholds())
+    assert detector.terrain.highest == pytest.approx(0.9)
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, stance.q)
+    assert detector.check(data) is None
+    over_the_tower = stance.q.copy()
+    over_the_tower[0] += 3.0  # the waist 0.9 m lower above the box top than above the ground
+    pin.framesForwardKinematics(robot.model, data, over_the_tower)
+    assert "waist" in detector.check(data) or "touches the terrain" in detector.check(data)
+    broken = stance.q.copy()
+    broken[7:] = np.nan
+    pin.framesForwardKinematics(robot.model, data, broken)
+    assert detector.check(data) == "non-finite body positions"

@@ -49,3 +49,15 @@ def test_centre_of_pressure_on_a_tilted_sole():
     cop = centre_of_pressure(rotation, position, force, moment)
     np.testing.assert_allclose(cop, position + rotation @ local_cop, atol=1e-13)
     assert np.all(np.isnan(centre_of_pressure(rotation, position, np.zeros(3), np.zeros(3))))
+
+
+def test_one_instant_equals_the_vectorised_form():
+    # (k, 3) inputs take the scalar path; a leading axis of one takes the vectorised one.
+    generator = np.random.default_rng(3)
+    for _ in range(20):
+        points, forces, moments = generator.normal(size=(3, 2, 3))
+        forces[:, 2] = np.abs(forces[:, 2]) * 400.0
+        single = zmp_from_wrenches(points, forces, moments, 0.07)
+        batched = zmp_from_wrenches(points[None], forces[None], moments[None], 0.07)[0]
+        np.testing.assert_allclose(single, batched, rtol=1e-13, atol=1e-13)
+    assert np.all(np.isnan(zmp_from_wrenches(points, np.zeros((2, 3)), moments)))
