@@ -20,10 +20,9 @@ import pinocchio as pin
 from control.command import Command, ControlError, ControllerInfo, StepTiming
 from control.gains import TSIDGains, tsid_position_gains
 from control.measured_centroid import MeasuredCentroid
-from control.solvers.proxsuite_solver import ProxsuiteSolver
 from control.solvers.quadratic_program import QPError
 from control.stabilizer import start_stabilizer
-from control.tsid_problem import TSIDProblem
+from control.tsid_problem import TSIDProblem, tsid_solver
 from robot.talos import RobotDescription, load_talos
 
 
@@ -37,7 +36,7 @@ class TSIDPositionController:
         self.torque_feedforward = torque_feedforward
         self.gains = gains or tsid_position_gains()
         self.period = period
-        self.problem = TSIDProblem(self.robot, self.gains, period, solver or ProxsuiteSolver(), torque_limits=False)
+        self.problem = TSIDProblem(self.robot, self.gains, period, solver or tsid_solver(), torque_limits=False)
         self.centroid = MeasuredCentroid(self.robot)
         self.last_timing = StepTiming()
         self.info = ControllerInfo()

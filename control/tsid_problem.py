@@ -20,6 +20,8 @@ from control.formulations.acceleration_formulation import (
 from control.gains import TSIDGains
 from control.reference_sample import ReferenceReader, ReferenceSample
 from control.robot_evaluation import RobotEvaluation
+from control.solvers.active_set_shortcut import ActiveSetShortcut
+from control.solvers.proxsuite_solver import ProxsuiteSolver
 from control.tasks.angular_momentum_task import AngularMomentumTask
 from control.tasks.com_task import CoMTask
 from control.tasks.joint_limits import JointLimitBounds
@@ -32,6 +34,14 @@ FRICTION_COEFFICIENT = 0.7  # below the scenarios' terrain friction (0.8)
 CONTACT_RAMP_DURATION = 0.05  # s, inside the 0.115 s double support
 MINIMUM_NORMAL_FORCE = 10.0  # N per sole in contact
 MAXIMUM_NORMAL_FORCE = 3000.0  # N per sole
+QP_TOLERANCE = 1e-9  # absolute tolerance of the KKT conditions (proxsuite's eps_abs, the shortcut's check)
+
+
+def tsid_solver() -> ActiveSetShortcut:
+    """Proxsuite behind the active-set shortcut: most steps keep last step's active set and need no QP iteration."""
+    return ActiveSetShortcut(
+        ProxsuiteSolver(absolute_tolerance=QP_TOLERANCE, check_duality_gap=True), tolerance=QP_TOLERANCE
+    )
 
 
 class TSIDProblem:

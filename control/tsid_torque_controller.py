@@ -14,9 +14,8 @@ import numpy as np
 from control.command import Command, ControlError, ControllerInfo, StepTiming, require_finite_state
 from control.gains import TSIDGains, tsid_torque_gains
 from control.reference_sample import ReferenceReader
-from control.solvers.proxsuite_solver import ProxsuiteSolver
 from control.solvers.quadratic_program import QPError
-from control.tsid_problem import TSIDProblem
+from control.tsid_problem import TSIDProblem, tsid_solver
 from robot.talos import RobotDescription, load_talos
 
 
@@ -29,7 +28,7 @@ class TSIDTorqueController:
         self.robot = robot or load_talos()
         self.gains = gains or tsid_torque_gains()
         self.period = period
-        self.problem = TSIDProblem(self.robot, self.gains, period, solver or ProxsuiteSolver())
+        self.problem = TSIDProblem(self.robot, self.gains, period, solver or tsid_solver())
         self.last_timing = StepTiming()
         self.info = ControllerInfo()
         self.last_solution = None

@@ -7,18 +7,18 @@ from control.contacts.rigid_contact import FORCE_SIZE
 from control.gains import tsid_torque_gains
 from control.solvers.osqp_solver import OsqpSolver
 from control.solvers.proxsuite_solver import ProxsuiteSolver
-from control.tsid_problem import TSIDProblem
+from control.tsid_problem import TSIDProblem, tsid_solver
 from robot.talos import FOOT_NAMES, load_talos
 from tests.control_fixtures import random_state
 
 TIGHT = 1e-11
 
 
-def problem_at(seed, swing_foot=None):
+def problem_at(seed, swing_foot=None, solver=None):
     robot = load_talos()
     q, v = random_state(seed, spread=0.1)
     v *= 0.2
-    problem = TSIDProblem(robot, tsid_torque_gains(), 0.001, ProxsuiteSolver(absolute_tolerance=TIGHT))
+    problem = TSIDProblem(robot, tsid_torque_gains(), 0.001, solver or ProxsuiteSolver(absolute_tolerance=TIGHT))
     evaluation = problem.evaluation
     evaluation.update(q, v)
     rng = np.random.default_rng(seed)
@@ -86,8 +86,38 @@ def test_proxsuite_and_osqp_agree(swing_foot):
         assert np.all(first.forces[swing_foot] == 0.0)
 
 
-def test_joint_bounds_inconsistent_with_the_contacts_are_dropped_for_that_step_and_counted():
-    problem, q, v = problem_at(71)
+@pytest.mark.parametrize("swing_foot", [None, "left"])
+def test_the_controllers_solver_meets_the_dynamics_and_osqp_when_it_keeps_the_active_set(swing_foot):
+    """``tsid_solver``: a step whose QP keeps the last step's active set is solved by the shortcut's KKT check."""
+    problem, q, v = problem_at(73, swing_foot, solver=tsid_solver())
+    rng = np.random.default_rng(73)
+    problem.solve(q, v + rng.normal(0.0, 1e-3, v.shape))  # the step before: proxsuite, which gives the guess
+    solution = problem.solve(q, v)
+    assert (problem.formulation.solver.solver_solves, problem.formulation.solver.shortcut_solves) == (1, 1)
+    evaluation = problem.evaluation
+    generalised_contact = sum(
+        c.force_jacobian_transpose(evaluation) @ solution.forces[c.name] for c in problem.contacts
+    )
+    selection = np.vstack([np.zeros((6, 32)), np.eye(32)])
+    residual = (evaluation.mass_matrix @ solution.acceleration + evaluation.nonlinear_effects
+                - selection @ solution.torques - generalised_contact)
+    assert np.max(np.abs(residual)) < 1e-8
+    program = problem.formulation.last_program
+    values = program.inequality_matrix @ solution.qp.x
+    assert np.all(values <= program.inequality_upper + 1e-9) and np.all(values >= program.inequality_lower - 1e-9)
+    assert np.any(solution.qp.inequality_multipliers != 0.0)  # some force bound is active
+    other = OsqpSolver().solve(program)
+    torques = problem.formulation.torques(evaluation, other.x[:38], other.x[38:])
+    np.testing.assert_allclose(solution.acceleration, other.x[:38], atol=1e-6)
+    np.testing.assert_allclose(solution.torques, torques, atol=1e-6)
+    np.testing.assert_allclose(
+        solution.acceleration, ProxsuiteSolver(absolute_tolerance=TIGHT).solve(program).x[:38], atol=1e-8
+    )
+
+
+@pytest.mark.parametrize("solver", [None, tsid_solver], ids=["proxsuite", "shortcut"])
+def test_joint_bounds_inconsistent_with_the_contacts_are_dropped_for_that_step_and_counted(solver):
+    problem, q, v = problem_at(71, solver=solver and solver())
     formulation = problem.formulation
     joint_limits = formulation.joint_limits
 
@@ -113,8 +143,9 @@ def test_joint_bounds_inconsistent_with_the_contacts_are_dropped_for_that_step_a
     assert formulation.relaxed_solves == 1 and not formulation.last_solve_relaxed
 
 
-def test_torque_limits_no_motion_can_meet_are_dropped_last_and_counted():
-    problem, q, v = problem_at(72, swing_foot="right")
+@pytest.mark.parametrize("solver", [None, tsid_solver], ids=["proxsuite", "shortcut"])
+def test_torque_limits_no_motion_can_meet_are_dropped_last_and_counted(solver):
+    problem, q, v = problem_at(72, swing_foot="right", solver=solver and solver())
     formulation = problem.formulation
     swing = problem.foot_tasks[1]
     # A swing foot asked 500 m/s^2 upward: far beyond what the leg's torque limits can give.

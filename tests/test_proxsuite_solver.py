@@ -45,6 +45,21 @@ def test_warm_started_re_solve_tracks_a_changing_problem():
     assert_kkt(program, solver.solve(program))
 
 
+def test_a_warm_re_solve_after_only_the_bounds_moved_leaves_the_stale_active_set():
+    solver = ProxsuiteSolver(absolute_tolerance=1e-10, check_duality_gap=True)
+    program = random_program(0)
+    solver.solve(program)
+    # Every bound far away: the old point and multipliers still meet both residuals, not complementarity.
+    program.inequality_upper = program.inequality_upper + 100.0
+    solution = solver.solve(program)
+    assert np.all(np.abs(solution.inequality_multipliers) < 1e-8)
+    unconstrained = np.linalg.solve(
+        np.block([[program.hessian, program.equality_matrix.T], [program.equality_matrix, np.zeros((3, 3))]]),
+        np.concatenate([-program.gradient, program.equality_vector]),
+    )
+    np.testing.assert_allclose(solution.x, unconstrained[:12], atol=1e-8)
+
+
 def test_infeasible_problem_raises():
     program = random_program(2, n=3, n_eq=0, n_in=2)
     program.inequality_matrix = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]])

@@ -248,8 +248,13 @@ class AccelerationFormulation:
         )
 
     def diagnostics(self) -> dict[str, int]:
-        """Steps whose QP was solved again without the joint acceleration bounds (and the torque limits)."""
-        return {"relaxed_solves": self.relaxed_solves, "unbounded_torque_solves": self.unbounded_torque_solves}
+        """Steps whose QP was solved again without the joint acceleration bounds (and the torque limits),
+        and, behind an ``ActiveSetShortcut``, the QPs it solved by its KKT check and those it left to the solver."""
+        counts = {"relaxed_solves": self.relaxed_solves, "unbounded_torque_solves": self.unbounded_torque_solves}
+        for name in ("shortcut_solves", "solver_solves"):
+            if hasattr(self.solver, name):
+                counts[name] = getattr(self.solver, name)
+        return counts
 
     def force_map(self) -> np.ndarray:
         """``J_c^T G`` (38 x 12 k) of the k contacts active at the last build."""

@@ -26,6 +26,7 @@ class ProxsuiteSolver:
         relative_tolerance: float = 0.0,
         max_iterations: int = 300,
         max_inner_iterations: int = 100,
+        check_duality_gap: bool = False,
     ):
         self.absolute_tolerance = absolute_tolerance
         self.relative_tolerance = relative_tolerance
@@ -33,6 +34,12 @@ class ProxsuiteSolver:
         # infeasible one costs (proxsuite's defaults, 10000 x 1500, took minutes per step).
         self.max_iterations = max_iterations
         self.max_inner_iterations = max_inner_iterations
+        # ProxQP stops on the primal and dual residuals alone, which a warm start meets at once
+        # when only the bounds moved (its old multipliers still cancel the gradient on rows no
+        # longer active): it then returns the old point in 0 iterations. Checking the duality
+        # gap catches the lost complementarity (on the TSID QPs it costs no iteration; the IK
+        # cascade's nearly degenerate levels then often end at max_iter, so it is an option).
+        self.check_duality_gap = check_duality_gap
         self._problem = None
         self._dimensions: tuple[int, int, int] | None = None
         self._solved_once = False
@@ -49,6 +56,7 @@ class ProxsuiteSolver:
         # a truly infeasible QP still ends at max_iter and is reported.
         settings.eps_primal_inf = INFEASIBILITY_TOLERANCE
         settings.eps_dual_inf = INFEASIBILITY_TOLERANCE
+        settings.check_duality_gap = self.check_duality_gap
 
     def _initialise(self, program: QuadraticProgram, lower: np.ndarray, upper: np.ndarray) -> None:
         self._problem = proxsuite.proxqp.dense.QP(*program.dimensions)
