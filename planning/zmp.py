@@ -78,11 +78,19 @@ def centre_of_pressure(
 ) -> np.ndarray:
     """Centre of pressure (world, m) of one foot from its wrench at the sole origin (world frame).
 
-    NaN when the normal force along the sole's z axis is below ``MIN_NORMAL_FORCE``.
+    NaN when the normal force along the sole's z axis is below ``MIN_NORMAL_FORCE``. In Python
+    floats: the simulator asks for two per control period, on 3-vectors.
     """
-    local_force = sole_rotation.T @ force
-    local_moment = sole_rotation.T @ moment
-    if local_force[2] < MIN_NORMAL_FORCE:
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = sole_rotation.tolist()
+    fx, fy, fz = force.tolist()
+    mx, my, mz = moment.tolist()
+    local_normal = r02 * fx + r12 * fy + r22 * fz  # R^T f, z component
+    if not local_normal >= MIN_NORMAL_FORCE:
         return np.full(3, np.nan)
-    local = np.array([-local_moment[1] / local_force[2], local_moment[0] / local_force[2], 0.0])
-    return sole_position + sole_rotation @ local
+    # the CoP in the sole frame is (-m_y, m_x, 0) / f_z with m = R^T moment
+    local_x = -(r01 * mx + r11 * my + r21 * mz) / local_normal
+    local_y = (r00 * mx + r10 * my + r20 * mz) / local_normal
+    px, py, pz = sole_position.tolist()
+    return np.array(
+        [px + r00 * local_x + r01 * local_y, py + r10 * local_x + r11 * local_y, pz + r20 * local_x + r21 * local_y]
+    )

@@ -18,9 +18,9 @@ theta_dot, phi_dot]`` with
 ``E`` is singular at pitch = +-90 deg, which a standing or walking humanoid's
 waist never reaches. ``v = J(x) x_dot`` with ``J = diag(R^T, E, I)``, so the
 Exudyn mass matrix is ``J^T M_pinocchio J``. Every function accepts a single
-state or a stack (..., n) of states; single states take a scalar path through
-pinocchio's ``rpy`` module (it uses the same ``Rz Ry Rx`` convention), stacks
-a vectorised one through scipy's ``Rotation``.
+state or a stack (..., n) of states; single states take a scalar path in
+Python floats (the half-angle quaternion of ``Rz Ry Rx``), stacks a vectorised
+one through scipy's ``Rotation``; tests check both against pinocchio.
 """
 
 from __future__ import annotations
@@ -65,19 +65,33 @@ def velocity_jacobian(coordinates: np.ndarray) -> np.ndarray:
 
 
 def _single_exudyn_to_pinocchio(coordinates: np.ndarray, rates: np.ndarray | None):
-    yaw, pitch, roll = coordinates[3], coordinates[4], coordinates[5]
-    rotation = pin.rpy.rpyToMatrix(roll, pitch, yaw)
+    # Python floats: the simulator converts one state per control period, where numpy and
+    # pinocchio calls on 3-vectors cost several times the arithmetic.
+    yaw, pitch, roll = float(coordinates[3]), float(coordinates[4]), float(coordinates[5])
+    half_cy, half_sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+    half_cp, half_sp = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+    half_cr, half_sr = math.cos(0.5 * roll), math.sin(0.5 * roll)
+    quaternion = (  # x, y, z, w of Rz(yaw) Ry(pitch) Rx(roll)
+        half_sr * half_cp * half_cy - half_cr * half_sp * half_sy,
+        half_cr * half_sp * half_cy + half_sr * half_cp * half_sy,
+        half_cr * half_cp * half_sy - half_sr * half_sp * half_cy,
+        half_cr * half_cp * half_cy + half_sr * half_sp * half_sy,
+    )
     q = np.empty(coordinates.size + 1)
     q[:3] = coordinates[:3]
-    quaternion = pin.Quaternion(rotation).coeffs()
-    q[3:7] = quaternion if quaternion[3] >= 0.0 else -quaternion  # canonical sign: w >= 0
+    q[3:7] = quaternion if quaternion[3] >= 0.0 else tuple(-value for value in quaternion)  # canonical: w >= 0
     q[7:] = coordinates[6:]
     if rates is None:
         return q, None
+    sy, cy = math.sin(yaw), math.cos(yaw)
     sp, cp, sr, cr = math.sin(pitch), math.cos(pitch), math.sin(roll), math.cos(roll)
-    yaw_rate, pitch_rate, roll_rate = rates[3], rates[4], rates[5]
+    dx, dy, dz = float(rates[0]), float(rates[1]), float(rates[2])
+    yaw_rate, pitch_rate, roll_rate = float(rates[3]), float(rates[4]), float(rates[5])
     v = np.empty(rates.size)
-    v[:3] = rotation.T @ rates[:3]
+    # R^T p_dot with the columns of R = Rz Ry Rx written out
+    v[0] = cy * cp * dx + sy * cp * dy - sp * dz
+    v[1] = (cy * sp * sr - sy * cr) * dx + (sy * sp * sr + cy * cr) * dy + cp * sr * dz
+    v[2] = (cy * sp * cr + sy * sr) * dx + (sy * sp * cr - cy * sr) * dy + cp * cr * dz
     v[3] = -sp * yaw_rate + roll_rate
     v[4] = sr * cp * yaw_rate + cr * pitch_rate
     v[5] = cr * cp * yaw_rate - sr * pitch_rate

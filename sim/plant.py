@@ -31,6 +31,7 @@ from typing import Callable
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dgesv
 
 from control.command import Command
 from planning.terrain import Surface
@@ -61,6 +62,10 @@ class PlantSettings:
     # and < 2 N against 1e-6 (bench_simulator) while needing ~1 iteration per step instead of 2-5.
     newton_relative_tolerance: float = 1.0e-2
     modified_newton: bool = True  # keep the Newton Jacobian across steps while it converges
+    # A step that has not converged in this many iterations is halved. Converging steps take 1-3;
+    # at a sole's lift-off the iteration can cycle, and Exudyn's 25 (with a Jacobian at each
+    # restart) cost the IK's walk20 0.75 ms a period against 0.51 ms with 8, for the same motion.
+    newton_max_iterations: int = 8
     # Consistent initial accelerations: needed for an exact free fall, but their contact
     # evaluation at a pre-loaded rest fails on inclines (discontinuous iteration); a
     # pre-loaded standing start is at rest, so zero initial accelerations are nearly consistent.
@@ -73,12 +78,17 @@ class PlantSettings:
     # grid; off, a failed step is only ever halved (and so stays on the grid).
     contact_recommended_step: bool = False
     step_recovery: int = 10  # steps at a reduced size before it is doubled (on the grid)
+    # Exudyn worker threads (the sole spheres' marker kinematics, ~2/3 of a step, split between them).
+    # Results do not depend on it; a campaign runs one single-threaded plant per core.
+    threads: int = 1
     contact: ContactParameters = field(default_factory=ContactParameters)
     servo: ServoGains = field(default_factory=ServoGains)
     gravity: tuple[float, float, float] = tuple(GRAVITY)
 
     def __post_init__(self) -> None:
         ratio = self.control_period / self.integrator_step
+        if not (isinstance(self.threads, int) and self.threads >= 1):
+            raise ValueError(f"threads must be a positive integer, got {self.threads!r}")
         if self.integrator_step <= 0.0 or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(
                 f"integrator step {self.integrator_step} s must divide the control period {self.control_period} s"
@@ -147,8 +157,6 @@ class TalosPlant:
         }
         self._leg_columns_by_index = [self._leg_columns[foot] for foot in FOOT_NAMES]
         self._sole_frames = [robot.feet[foot].sole_frame_id for foot in FOOT_NAMES]
-        self._leg_transposed_jacobians = np.zeros((len(FOOT_NAMES), 6, 6))
-        self._leg_forces = np.zeros((len(FOOT_NAMES), 6, 1))
         self.simulation_settings = self._simulation_settings()
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.current_time = 0.0
@@ -163,12 +171,14 @@ class TalosPlant:
         integration.generalizedAlpha.spectralRadius = self.settings.spectral_radius
         integration.newton.relativeTolerance = self.settings.newton_relative_tolerance
         integration.newton.useModifiedNewton = self.settings.modified_newton
+        integration.newton.maxIterations = self.settings.newton_max_iterations
         integration.generalizedAlpha.computeInitialAccelerations = self.settings.compute_initial_accelerations
         integration.minimumStepSize = self.settings.minimum_step
         integration.discontinuous.useRecommendedStepSize = self.settings.contact_recommended_step
         # Exudyn would grow a reduced step back every 10 steps wherever it stands, which leaves the
         # steps off the control grid; the plant grows it itself, only where it stays on the grid.
         integration.adaptiveStepRecoverySteps = 2**30
+        settings.parallel.numberOfThreads = self.settings.threads
         settings.solution.file.write = False
         settings.solution.file.writeInitialValues = False
         settings.show.statistics = False
@@ -200,22 +210,27 @@ class TalosPlant:
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)
         generalized = self.contact_generalized_force()
-        # The leg's joint coordinates see only this sole's wrench: f_leg = J_leg^T w (one batched solve).
-        legs, leg_forces = self._leg_transposed_jacobians, self._leg_forces
+        # The leg's joint coordinates see only this sole's wrench: f_leg = J_leg^T w. LAPACK's dgesv
+        # directly: numpy's solve costs ~20 us a call inside the loop for these 6 x 6 systems.
+        solved = np.empty((len(FOOT_NAMES), 6))  # fresh: the state's wrenches are views of it
         placements = []
         for index, frame in enumerate(self._sole_frames):
             placements.append(pin.updateFramePlacement(model, data, frame))
             columns = self._leg_columns_by_index[index]
-            legs[index] = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:, columns].T
-            leg_forces[index, :, 0] = generalized[columns]
-        solved = np.linalg.solve(legs, leg_forces)[..., 0]
+            leg = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:, columns].T
+            _, _, wrench, info = dgesv(leg, generalized[columns])
+            if info != 0:
+                raise PlantError(f"t = {time:.3f} s: {FOOT_NAMES[index]} leg Jacobian is singular (straight knee?)")
+            solved[index] = wrench
         wrenches, cops, contacts = {}, {}, {}
         threshold = self.settings.contact.contact_force_threshold
         for index, foot in enumerate(FOOT_NAMES):
             wrench = solved[index]
             rotation, position = placements[index].rotation, placements[index].translation
             wrenches[foot] = wrench
-            contacts[foot] = bool(rotation[:, 2] @ wrench[:3] > threshold)
+            normal = rotation[:, 2].tolist()
+            force = wrench[:3].tolist()
+            contacts[foot] = normal[0] * force[0] + normal[1] * force[1] + normal[2] * force[2] > threshold
             cops[foot] = centre_of_pressure(rotation, position, wrench[:3], wrench[3:])
         positions = np.array([placement.translation for placement in placements])
         zmp = zmp_from_wrenches(positions, solved[:, :3], solved[:, 3:], self.zmp_plane_height)
