@@ -143,6 +143,7 @@ class TalosPlant:
         self.mbs.Assemble()
         self._size = self.tree.parameters.size
         self._gains_pattern: np.ndarray | None = None
+        self._gains_full = False  # position mode with every servo at its own gains
         self._joint_force = np.zeros(self._size)
         self._position_offset = np.zeros(self._size)
         self._velocity_offset = np.zeros(self._size)
@@ -252,6 +253,7 @@ class TalosPlant:
         if self._gains_pattern is not None and np.array_equal(pattern, self._gains_pattern):
             return
         self._gains_pattern = pattern.copy()
+        self._gains_full = self.mode == "position" and bool(np.all(pattern == 1.0))
         kp = np.zeros(self._size)
         kd = np.zeros(self._size)
         kp[6:] = pattern * self.kp
@@ -275,11 +277,16 @@ class TalosPlant:
             # A saturated servo keeps its PD shape scaled down to the limit at the period start
             # (holding the limit torque open-loop for a whole period instead made ankles chatter
             # between +-limit on a loaded sole, the servo overshooting within the period).
-            scale = np.where(saturated, self.effort_limits / np.maximum(np.abs(commanded), 1e-300), 1.0)
-            self._set_gains(scale)
+            if saturated.any():
+                scale = np.where(saturated, self.effort_limits / np.maximum(np.abs(commanded), 1e-300), 1.0)
+                self._set_gains(scale)
+                self._joint_force[6:] = scale * feedforward
+            else:  # the usual period: full gains, no comparison of 32 scales
+                if not self._gains_full:
+                    self._set_gains(np.ones(n))
+                self._joint_force[6:] = feedforward
             self._position_offset[6:] = positions
             self._velocity_offset[6:] = velocities
-            self._joint_force[6:] = scale * feedforward
             self.mbs.SetObjectParameter(self.tree.object_index, "jointPositionOffsetVector", self._position_offset)
             self.mbs.SetObjectParameter(self.tree.object_index, "jointVelocityOffsetVector", self._velocity_offset)
         else:
