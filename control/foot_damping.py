@@ -104,28 +104,32 @@ class FootDamping:
         """
         g, dt = self.gains, self.period
         planned = [foot for foot in FOOT_NAMES if sample.feet[foot].in_contact]
+        single_support = len(planned) == 1
+        no_load = np.zeros(6)  # no sensor reading: no load
         placements = {}
         # Feet planned in contact first: the swinging foot is carried by the stance sole's command.
         stance_motion = pin.SE3.Identity()
         for foot in sorted(FOOT_NAMES, key=lambda name: name not in planned):
+            in_contact = foot in planned
             reference = sample.feet[foot].placement
+            rotation = reference.rotation  # (pinocchio returns a copy at every access: read once)
             angle = self.angles[foot]
-            rate = -angle / (g.leak_time if foot in planned else g.swing_leak_time)
-            wrench = np.asarray(wrenches.get(foot, np.zeros(6)), dtype=float)  # no sensor reading: no load
-            force = reference.rotation.T @ wrench[:3]
-            if g.admittance > 0.0 and foot in planned and force[2] > g.minimum_force:
-                moment = reference.rotation.T @ wrench[3:]
-                cop = self.desired_cop(reference, desired_zmp, len(planned) == 1)
+            rate = -angle / (g.leak_time if in_contact else g.swing_leak_time)
+            wrench = np.asarray(wrenches.get(foot, no_load), dtype=float)
+            force = rotation.T @ wrench[:3]
+            if g.admittance > 0.0 and in_contact and force[2] > g.minimum_force:
+                moment = rotation.T @ wrench[3:]
+                cop = self.desired_cop(reference, desired_zmp, single_support)
                 # roll and pitch rows of tau - (p_d x f), the desired CoP p_d lying in the sole plane
                 rate[0] += g.admittance * (moment[0] - cop[1] * force[2])
                 rate[1] += g.admittance * (moment[1] + cop[0] * force[2])
             previous_angle = angle
-            angle = np.clip(angle + rate * dt, -g.maximum_angle, g.maximum_angle)
+            angle = np.minimum(np.maximum(angle + rate * dt, -g.maximum_angle), g.maximum_angle)
             angle[2] = 0.0
             self.angles[foot] = angle
-            turned = pin.SE3(reference.rotation @ pin.exp3(angle), reference.translation.copy())
+            turned = pin.SE3(rotation @ pin.exp3(angle), reference.translation)
 
-            if foot in planned:
+            if in_contact:
                 target, lag = pin.SE3.Identity(), g.leak_time
             else:
                 target, lag = stance_motion, g.carry_time
@@ -133,10 +137,9 @@ class FootDamping:
             carried = previous_carried * pin.exp6(min(1.0, dt / lag) * pin.log6(previous_carried.actInv(target)))
             self.carried[foot] = carried
             placements[foot] = carried * turned
-            if len(planned) == 1 and foot in planned:
+            if single_support and in_contact:
                 stance_motion = placements[foot] * reference.inverse()
-            carried_rate = pin.log3(carried.rotation @ previous_carried.rotation.T) / dt
-            self.angular_velocities[foot] = carried_rate + carried.rotation @ (
-                reference.rotation @ ((angle - previous_angle) / dt)
-            )
+            carried_rotation = carried.rotation
+            carried_rate = pin.log3(carried_rotation @ previous_carried.rotation.T) / dt
+            self.angular_velocities[foot] = carried_rate + carried_rotation @ (rotation @ ((angle - previous_angle) / dt))
         return placements

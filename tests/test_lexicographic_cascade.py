@@ -93,3 +93,22 @@ def test_null_space_is_an_orthonormal_basis_of_the_kernel(rows):
     # A repeated row does not raise the rank (the SVD path).
     deficient = np.vstack([matrix, matrix[:1]])
     assert null_space(deficient, 1e-9, float(np.linalg.norm(deficient))).shape == (38, 38 - rows)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_bounds_on_variables_read_as_rows_of_the_identity_give_the_general_rows_result(seed):
+    """Joint bounds (C = rows of the identity) take C N and C x as rows of N and x: the same cascade."""
+    levels, _, lower, upper = random_cascade(seed)
+    C = np.eye(10)[[0, 2, 3, 5, 7, 8]]
+    lower, upper = lower[:6], upper[:6]
+    selection = LexicographicCascade(OsqpSolver, damping=1e-3)
+    general = LexicographicCascade(OsqpSolver, damping=1e-3)
+    assert np.array_equal(selection._selected_columns(C), [0, 2, 3, 5, 7, 8])
+    # The same bounds written as 2 C x within 2 l, 2 u: general rows, multiplied out.
+    assert general._selected_columns(2.0 * C) is None
+    for _ in range(2):
+        first = selection.solve(levels, C, lower, upper)
+        second = general.solve(levels, 2.0 * C, 2.0 * lower, 2.0 * upper)
+        np.testing.assert_allclose(first.x, second.x, atol=1e-7)
+    assert np.all(first.x[[0, 2, 3, 5, 7, 8]] <= upper + 1e-7) and np.all(first.x[[0, 2, 3, 5, 7, 8]] >= lower - 1e-7)
+    assert np.any(np.isclose(np.abs(first.x[[0, 2, 3, 5, 7, 8]]), 0.3, atol=1e-7))  # a bound binds

@@ -53,6 +53,9 @@ verifies a guess, and the solver does the rest.
 A level below the first whose QP fails to converge leaves ``x`` unchanged (it
 is reported in ``failed_levels``); a failure of level 0 raises.
 
+When ``C`` is made of rows of the identity (the joint bounds of the IK), ``C N`` and
+``C x`` are read as rows of ``N`` and ``x`` instead of being multiplied out.
+
 Each level keeps its own solver instance so that each QP is warm-started from
 the same level's previous solution.
 """
@@ -195,16 +198,15 @@ class ReducedLevel:
             return None
         hessian, projected = self.normal_equations()
         m, count = hessian.shape[0], indices.size
-        matrix = np.empty((m + count, m + count))
+        matrix = np.zeros((m + count, m + count))
         matrix[:m, :m] = hessian
         constrained = self.rows[indices]
         matrix[m:, :m] = constrained
         matrix[:m, m:] = constrained.T
-        matrix[m:, m:] = 0.0
-        right = np.empty(m + count)
-        right[:m] = projected
-        right[m:] = np.where(at_upper, self.upper[indices], self.lower[indices])
-        _, _, solution, info = lapack.dgesv(matrix, right, overwrite_a=1, overwrite_b=1)
+        right = np.concatenate((projected, np.where(at_upper, self.upper[indices], self.lower[indices])))
+        # The KKT matrix is symmetric: its transpose is the same matrix in the Fortran order LAPACK
+        # takes, so the call solves it in place instead of copying it first.
+        _, _, solution, info = lapack.dgesv(matrix.T, right, overwrite_a=1, overwrite_b=1)
         if info != 0:
             return None  # dependent active rows: leave it to the QP solver
         z, multipliers = solution[:m], solution[m:]
@@ -257,6 +259,7 @@ class LexicographicCascade:
         self.exact_shortcut = exact_shortcut
         self._solvers: list = []
         self._active: list[tuple[np.ndarray, np.ndarray]] = []
+        self._selection: tuple[np.ndarray, np.ndarray | None] | None = None
 
     def solve(
         self,
@@ -269,20 +272,24 @@ class LexicographicCascade:
         while len(self._solvers) < len(levels):
             self._solvers.append(self.solver_factory())
             self._active.append(NO_ACTIVE_ROW)
+        selected = self._selected_columns(inequality_matrix)
         x = np.zeros(n)
-        basis = np.eye(n)  # N_{k-1}, orthonormal
+        basis = None  # N_{k-1}, orthonormal (the identity at level 0)
         level_solutions: list[np.ndarray] = []
         failed_levels: list[int] = []
         qp_levels: list[int] = []
         total_time, iterations = 0.0, 0
         last = len(levels) - 1
         for k, (solver, level) in enumerate(zip(self._solvers, levels)):
-            if basis.shape[1] == 0:
+            if basis is not None and basis.shape[1] == 0:
                 level_solutions.append(x.copy())  # no freedom left: the level cannot act
                 continue
             if k == 0:  # N = I, x = 0
                 A, reduced, residual = level.matrix, inequality_matrix, level.target
                 values = np.zeros(len(inequality_lower))
+            elif selected is not None:  # C = rows of the identity: C N and C x are rows of N and x
+                A, reduced = level.matrix @ basis, basis[selected]
+                values, residual = x[selected], level.target - level.matrix @ x
             else:
                 A, reduced = level.matrix @ basis, inequality_matrix @ basis
                 values, residual = inequality_matrix @ x, level.target - level.matrix @ x
@@ -313,7 +320,7 @@ class LexicographicCascade:
                     # A lower level that does not converge (a degenerate null space with saturated
                     # limits) leaves x*_{k-1}: feasible, and every higher level kept exactly.
                     failed_levels.append(k)
-                    step = np.zeros(basis.shape[1])
+                    step = np.zeros(A.shape[1])
                 else:
                     step = solution.x
                     iterations += solution.iterations
@@ -326,3 +333,20 @@ class LexicographicCascade:
                 kernel = null_space(A, self.rank_tolerance, scale)
                 basis = kernel if k == 0 else basis @ kernel
         return CascadeResult(x, level_solutions, total_time, iterations, failed_levels, qp_levels)
+
+    def _selected_columns(self, inequality_matrix: np.ndarray) -> np.ndarray | None:
+        """The column of each row if ``inequality_matrix`` is rows of the identity (joint bounds), else None.
+
+        Kept for the matrix last seen (the formulation passes the same one every step)."""
+        cached = self._selection
+        if cached is not None and cached[0].shape == inequality_matrix.shape and np.array_equal(
+            cached[0], inequality_matrix
+        ):
+            return cached[1]
+        columns = None
+        if inequality_matrix.ndim == 2 and inequality_matrix.shape[0]:
+            ones = inequality_matrix == 1.0
+            if np.all(ones.sum(axis=1) == 1) and np.count_nonzero(inequality_matrix) == inequality_matrix.shape[0]:
+                columns = np.argmax(ones, axis=1)
+        self._selection = (inequality_matrix.copy(), columns)
+        return columns
