@@ -12,6 +12,7 @@ which we use there.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,15 +34,20 @@ class DCMController:
         self, zmp_reference: np.ndarray, dcm_reference: np.ndarray, dcm: np.ndarray, zmp: np.ndarray
     ) -> np.ndarray:
         """``z*`` (3,) from the references and the measured DCM and ZMP (all world, m)."""
-        g, omega = self.gains, self.omega
-        dcm_error = dcm_reference[:2] - dcm[:2]
-        zmp_error = zmp_reference[:2] - zmp[:2] if np.all(np.isfinite(zmp[:2])) else np.zeros(2)
+        g, omega, dt = self.gains, self.omega, self.period
+        # Per axis in Python floats: the same operations, in the same order, as on (2,) arrays.
+        zmp_x, zmp_y = float(zmp[0]), float(zmp[1])
+        measured = math.isfinite(zmp_x) and math.isfinite(zmp_y)
+        proportional, zmp_gain, integral_gain = 1.0 + g.dcm_proportional / omega, g.dcm_zmp / omega, g.dcm_integral / omega
+        leak = 1.0 - g.integral_leak_rate * dt
         desired = np.array(zmp_reference, dtype=float)
-        desired[:2] = (
-            zmp_reference[:2]
-            - (1.0 + g.dcm_proportional / omega) * dcm_error
-            + g.dcm_zmp / omega * zmp_error
-            - g.dcm_integral / omega * self.integral
-        )
-        self.integral = (1.0 - g.integral_leak_rate * self.period) * self.integral + dcm_error * self.period
+        integral = [0.0, 0.0]
+        for axis, measured_zmp in ((0, zmp_x), (1, zmp_y)):
+            reference = float(zmp_reference[axis])
+            dcm_error = float(dcm_reference[axis]) - float(dcm[axis])
+            zmp_error = reference - measured_zmp if measured else 0.0
+            previous = float(self.integral[axis])
+            desired[axis] = reference - proportional * dcm_error + zmp_gain * zmp_error - integral_gain * previous
+            integral[axis] = leak * previous + dcm_error * dt
+        self.integral = np.array(integral)
         return desired

@@ -112,7 +112,7 @@ class FootDamping:
         for foot in sorted(FOOT_NAMES, key=lambda name: name not in planned):
             in_contact = foot in planned
             reference = sample.feet[foot].placement
-            rotation = reference.rotation  # (pinocchio returns a copy at every access: read once)
+            rotation = reference.rotation  # (each access goes through the binding: read once)
             angle = self.angles[foot]
             rate = -angle / (g.leak_time if in_contact else g.swing_leak_time)
             wrench = np.asarray(wrenches.get(foot, no_load), dtype=float)

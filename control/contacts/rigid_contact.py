@@ -66,6 +66,20 @@ class RigidContact:
             raise ContactError(f"contact {self.name}: need 0 <= f_min <= f_max")
         self._generator = np.zeros((6, FORCE_SIZE))
         self._generator[:3] = np.tile(np.eye(3), CORNER_COUNT)
+        self._moment_view = self._generator[3:].reshape(3, CORNER_COUNT, 3)
+        # Entries of the pyramid, corner-normal and total-normal rows (corner i's block of columns).
+        rows, columns = [], []
+        for i in range(CORNER_COUNT):
+            rows += [4 * i + k for k in range(4) for _ in range(3)]
+            columns += [3 * i + c for _ in range(4) for c in range(3)]
+        for i in range(CORNER_COUNT):
+            rows += [4 * CORNER_COUNT + i] * 3 + [INEQUALITY_ROWS - 1] * 3
+            columns += [3 * i + c for c in range(3)] * 2
+        self._row_entries = np.ravel_multi_index((rows, columns), (INEQUALITY_ROWS, FORCE_SIZE))
+        self._row_values = np.zeros(len(rows))
+        self._row_faces = self._row_values[: 12 * CORNER_COUNT].reshape(CORNER_COUNT, 4, 3)  # views
+        self._row_normals = self._row_values[12 * CORNER_COUNT :].reshape(2 * CORNER_COUNT, 3)
+        self._bounds_key: tuple | None = None
         self._rows_rotation: np.ndarray | None = None
         self._rows = np.zeros((INEQUALITY_ROWS, FORCE_SIZE))
         self._intervals_source = None
@@ -74,20 +88,24 @@ class RigidContact:
     # -- geometry -----------------------------------------------------------------------------
     def wrench_generator(self, placement: pin.SE3) -> np.ndarray:
         """``G`` (6x12): corner forces (world) -> wrench at the sole origin (world)."""
+        return self._fill_generator(placement).copy()
+
+    def _fill_generator(self, placement: pin.SE3) -> np.ndarray:
+        """``G`` written into the contact's buffer (valid until the next call)."""
         offsets = self.corners @ placement.rotation.T
         generator = self._generator
         # Moment rows: the cross-product matrix [r_i]x of each corner offset.
         x, y, z = offsets[:, 0], offsets[:, 1], offsets[:, 2]
-        moment = generator[3:].reshape(3, CORNER_COUNT, 3)  # (row, corner, column) view
+        moment = self._moment_view  # (row, corner, column) view of generator[3:]
         moment[0, :, 1], moment[0, :, 2] = -z, y
         moment[1, :, 0], moment[1, :, 2] = z, -x
         moment[2, :, 0], moment[2, :, 1] = -y, x
-        return generator.copy()
+        return generator
 
     def force_jacobian_transpose(self, evaluation: RobotEvaluation) -> np.ndarray:
         """``J^T G`` (38x12): corner forces -> generalised forces."""
         placement, jacobian, _, _ = evaluation.frame(self.frame_id)
-        return jacobian.T @ self.wrench_generator(placement)
+        return jacobian.T @ self._fill_generator(placement)
 
     # -- motion constraint --------------------------------------------------------------------
     def acceleration_constraint(self, evaluation: RobotEvaluation) -> tuple[np.ndarray, np.ndarray]:
@@ -98,35 +116,41 @@ class RigidContact:
 
     # -- force constraints --------------------------------------------------------------------
     def force_inequalities(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(C, l, u)`` with ``l <= C f <= u`` (21 rows), in the frame of ``reference``."""
+        """``(C, l, u)`` with ``l <= C f <= u`` (21 rows), in the frame of ``reference`` (read-only arrays,
+        kept while the sole's orientation and the contact's state stay)."""
         rotation = self.reference.rotation
         if self._rows_rotation is None or not np.array_equal(rotation, self._rows_rotation):
             self._rows = self._force_rows(rotation)  # the same stance sole gives the same rows
-            self._rows_rotation = rotation.copy()
-        lower = np.full(INEQUALITY_ROWS, -np.inf)
-        upper = np.zeros(INEQUALITY_ROWS)
-        if self.active:
-            maximum = self.maximum_normal_force * self.ramp_factor
-            minimum = min(self.minimum_normal_force, maximum)
-            lower[4 * CORNER_COUNT : 5 * CORNER_COUNT] = minimum / CORNER_COUNT
-            upper[4 * CORNER_COUNT : 5 * CORNER_COUNT] = np.inf
-            lower[-1], upper[-1] = minimum, maximum
-        else:
-            # Off: every normal component is zero, so the pyramid forces the tangential ones to zero.
-            lower[4 * CORNER_COUNT :] = 0.0
-            upper[4 * CORNER_COUNT :] = 0.0
-        return self._rows.copy(), lower, upper
+            self._rows.setflags(write=False)  # shared by every call until the sole turns
+            self._rows_rotation = rotation.copy()  # (pinocchio hands out a view of the SE3)
+        key = (self.active, self.ramp_factor)
+        if key != self._bounds_key:  # they change only while a contact ramps
+            lower = np.full(INEQUALITY_ROWS, -np.inf)
+            upper = np.zeros(INEQUALITY_ROWS)
+            if self.active:
+                maximum = self.maximum_normal_force * self.ramp_factor
+                minimum = min(self.minimum_normal_force, maximum)
+                lower[4 * CORNER_COUNT : 5 * CORNER_COUNT] = minimum / CORNER_COUNT
+                upper[4 * CORNER_COUNT : 5 * CORNER_COUNT] = np.inf
+                lower[-1], upper[-1] = minimum, maximum
+            else:
+                # Off: every normal component is zero, so the pyramid forces the tangential ones to zero.
+                lower[4 * CORNER_COUNT :] = 0.0
+                upper[4 * CORNER_COUNT :] = 0.0
+            lower.setflags(write=False)
+            upper.setflags(write=False)
+            self._bounds, self._bounds_key = (lower, upper), key
+        return self._rows, *self._bounds
 
     def _force_rows(self, rotation: np.ndarray) -> np.ndarray:
         """Pyramid rows ``(+-t_k - mu n) . f_i`` (16), corner normals ``n . f_i`` (4), total ``n . sum f_i`` (1)."""
         tangent_1, tangent_2, normal = rotation[:, 0], rotation[:, 1], rotation[:, 2]
         faces = np.array([tangent_1, -tangent_1, tangent_2, -tangent_2]) - self.friction_coefficient * normal
+        # Each corner's block: its 4 faces, then its normal (corner row) and the normal again (total row).
+        self._row_faces[:] = faces
+        self._row_normals[:] = normal
         rows = np.zeros((INEQUALITY_ROWS, FORCE_SIZE))
-        for i in range(CORNER_COUNT):
-            block = slice(3 * i, 3 * i + 3)
-            rows[4 * i : 4 * i + 4, block] = faces
-            rows[4 * CORNER_COUNT + i, block] = normal
-            rows[-1, block] = normal
+        rows.put(self._row_entries, self._row_values)
         return rows
 
     def schedule(self, time: float, intervals: np.ndarray) -> None:

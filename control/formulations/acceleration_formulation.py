@@ -45,6 +45,7 @@ force rows are always kept. Each such step is counted (``relaxed_solves``,
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -81,6 +82,7 @@ class Layout:
     program: QuadraticProgram  # its arrays are filled in place at every build
     bound_rows: slice
     torque_rows: slice
+    acceleration_diagonal: np.ndarray  # view of the hessian's dv diagonal
 
 
 class AccelerationFormulation:
@@ -112,7 +114,6 @@ class AccelerationFormulation:
         self.last_solve_relaxed = False
         self._layouts: dict[tuple[int, ...], Layout] = {}
         self._layout: Layout | None = None
-        self._regularisation = self.acceleration_regularisation * np.eye(NV)
         self._weighted_rows: np.ndarray | None = None  # stacked sqrt(w_i) A_i, sized at the first build
         self._weighted_targets: np.ndarray | None = None
 
@@ -137,7 +138,10 @@ class AccelerationFormulation:
             ),
             bound_rows=bound_rows,
             torque_rows=slice(bound_rows.stop, bound_rows.stop + torque_rows),
+            acceleration_diagonal=np.zeros(0),
         )
+        hessian = layout.program.hessian
+        layout.acceleration_diagonal = hessian.reshape(-1)[: NV * (n + 1) : n + 1]  # H[i, i], i < 38 (a view)
         layout.program.inequality_matrix[bound_rows, 6:NV] = np.eye(NV - 6)
         layout.program.hessian[NV:, NV:] = self.force_regularisation * np.eye(nf)
         return layout
@@ -192,13 +196,13 @@ class AccelerationFormulation:
         start = 0
         for task_rows, weight in rows:
             stop = start + task_rows.matrix.shape[0]
-            root = np.sqrt(weight)
+            root = math.sqrt(weight)
             np.multiply(task_rows.matrix, root, out=stacked[start:stop])
             np.multiply(task_rows.target, root, out=targets[start:stop])
             start = stop
         hessian, gradient = program.hessian, program.gradient
         np.matmul(stacked.T, stacked, out=hessian[:NV, :NV])
-        hessian[:NV, :NV] += self._regularisation
+        layout.acceleration_diagonal += self.acceleration_regularisation
         np.matmul(stacked.T, -targets, out=gradient[:NV])
         self.last_program = program
         return program
