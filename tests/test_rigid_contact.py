@@ -78,3 +78,21 @@ def test_bad_parameters_are_rejected():
         make_contact(friction_coefficient=-1.0)
     with pytest.raises(ContactError):
         make_contact(minimum_normal_force=100.0, maximum_normal_force=10.0)
+
+
+def test_kept_rows_and_bounds_follow_a_turning_sole_and_a_ramp():
+    """The rows and bounds a contact keeps between steps are those a fresh contact computes."""
+    contact = make_contact(ramp_duration=0.05, maximum_normal_force=1000.0, minimum_normal_force=10.0)
+    intervals = np.array([[0.0, 1.0], [2.0, 3.0]])
+    for time, angle in ((2.01, 0.0), (2.02, 0.0), (2.02, 0.05), (2.5, 0.05), (1.5, 0.1), (2.5, 0.1)):
+        contact.reference = pin.SE3(pin.exp3(np.array([angle, -angle, 0.3])), np.zeros(3))
+        contact.schedule(time, intervals)
+        fresh = make_contact(ramp_duration=0.05, maximum_normal_force=1000.0, minimum_normal_force=10.0)
+        fresh.reference, fresh.active, fresh.ramp_factor = contact.reference, contact.active, contact.ramp_factor
+        for kept, expected in zip(contact.force_inequalities(), fresh.force_inequalities()):
+            np.testing.assert_array_equal(kept, expected)
+            assert not kept.flags.writeable  # shared between steps: read-only
+    # The same sole turned in place (an SE3 whose rotation is overwritten) is seen as turned.
+    placement = contact.reference
+    placement.rotation = pin.exp3(np.array([0.0, 0.2, 0.0]))
+    np.testing.assert_allclose(contact.force_inequalities()[0][-1, :3], placement.rotation[:, 2])
