@@ -326,8 +326,8 @@ class LexicographicCascade:
                     iterations += solution.iterations
                     self._active[k] = active_rows(problem, solution)
             total_time += time.perf_counter() - start
-            x = step.copy() if k == 0 else x + basis @ step
-            level_solutions.append(x.copy())
+            x = step.copy() if k == 0 else x + basis @ step  # a new array at every level
+            level_solutions.append(x)
             if k < last:
                 scale = float(np.sqrt(np.vdot(level.matrix, level.matrix)))  # Frobenius norm: no second SVD
                 kernel = null_space(A, self.rank_tolerance, scale)

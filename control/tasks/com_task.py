@@ -34,16 +34,23 @@ class CoMTask:
         self.velocity = np.asarray(velocity, dtype=float)
         self.acceleration = np.asarray(acceleration, dtype=float)
 
+    def _selection(self) -> slice | list[int]:
+        """The selected axes as a slice (a view, no copy) when they are consecutive, else a list."""
+        axes = self.axes
+        if axes and list(axes) == list(range(axes[0], axes[0] + len(axes))):
+            return slice(axes[0], axes[0] + len(axes))
+        return list(axes)
+
     def error(self, evaluation: RobotEvaluation) -> np.ndarray:
-        return (self.position - evaluation.com)[list(self.axes)]
+        return (self.position - evaluation.com)[self._selection()]
 
     def velocity_rows(self, evaluation: RobotEvaluation) -> TaskRows:
-        axes = list(self.axes)
+        axes = self._selection()
         target = self.velocity + self.kp * (self.position - evaluation.com)
         return TaskRows(self.name, evaluation.com_jacobian[axes], target[axes])
 
     def acceleration_rows(self, evaluation: RobotEvaluation) -> TaskRows:
-        axes = list(self.axes)
+        axes = self._selection()
         desired = (
             self.acceleration
             + self.kp * (self.position - evaluation.com)

@@ -39,6 +39,7 @@ class JointLimitBounds:
         self._position_lower = self.limits.position_lower + self.position_margin
         self._position_upper = self.limits.position_upper - self.position_margin
         self._velocity = self.velocity_scale * self.limits.velocity
+        self._negative_velocity = -self._velocity
 
     def velocity_bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         joints = q[7:]
@@ -51,16 +52,21 @@ class JointLimitBounds:
         joints, rates, dt = q[7:], v[6:], self.period
         vmax = self._velocity
         # Room to each margined limit (rad) after one period, and after the braking horizon.
+        # (Each product below is computed once and reused; the values are those of the
+        # expressions written out.)
         room_lower, room_upper = self._position_lower - joints, self._position_upper - joints
-        lower = np.maximum((-vmax - rates) / dt, (room_lower - rates * dt) / dt**2)
-        upper = np.minimum((vmax - rates) / dt, (room_upper - rates * dt) / dt**2)
+        travel = rates * dt
+        lower = np.maximum((self._negative_velocity - rates) / dt, (room_lower - travel) / dt**2)
+        upper = np.minimum((vmax - rates) / dt, (room_upper - travel) / dt**2)
         horizon = self.braking_horizon
         if horizon > dt:
-            np.maximum(lower, 2.0 * (room_lower - rates * horizon) / horizon**2, out=lower)
-            np.minimum(upper, 2.0 * (room_upper - rates * horizon) / horizon**2, out=upper)
+            braking = rates * horizon
+            np.maximum(lower, 2.0 * (room_lower - braking) / horizon**2, out=lower)
+            np.minimum(upper, 2.0 * (room_upper - braking) / horizon**2, out=upper)
         # Never demand more than stopping the joint within one period (a joint at or past its
         # limit, like the grippers closed at 0 in half-sitting, must not be thrown back).
         stop = -rates / dt
         np.minimum(lower, np.maximum(stop, 0.0), out=lower)
-        upper = np.maximum(np.maximum(upper, np.minimum(stop, 0.0)), lower)
+        np.maximum(upper, np.minimum(stop, 0.0), out=upper)
+        np.maximum(upper, lower, out=upper)
         return lower, upper
