@@ -7,9 +7,10 @@ Two measurements per controller:
    itself for TSID torque (its configuration, finite-difference velocity) and the
    controller's own integrated state for the position schemes, with the planned
    ZMP. No simulator, so the figures are the controller alone: mean, median, p99 and max of set-up
-   (stabiliser, pinocchio, task and QP assembly) and solve (proxsuite, or a cascade level's KKT
-   solve), in ms, and the mean thread CPU time of a step (what a shared machine's load does not
-   inflate).
+   (stabiliser, pinocchio, task and QP assembly) and solve (proxsuite, or the KKT solve of the
+   active-set shortcut or of a cascade level), in ms, and the mean thread CPU time of a step (what
+   a shared machine's load does not inflate); for the TSID controllers, how many of their QPs the
+   active-set shortcut solved and how many went to proxsuite.
 2. *closed loop*: one simulated walk20 run (Exudyn plant + controller); its
    status and real-time factor (simulated time / wall time, >= 1 is real time),
    and the wall time per control period of the controller, of the rest of the
@@ -55,7 +56,7 @@ def replay_states(reference):
         )
 
 
-def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
     robot = load_talos()
     controller = make_controller(name, robot, scenario=SCENARIO)
     states = list(replay_states(reference))
@@ -70,7 +71,8 @@ def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
         cpu.append(time.thread_time() - cpu_start)
         setup.append(controller.last_timing.setup)
         solve.append(controller.last_timing.solve)
-    return np.array(setup) * 1e3, np.array(solve) * 1e3, np.array(total) * 1e3, np.array(cpu) * 1e3
+    diagnostics = getattr(controller, "diagnostics", dict)()
+    return np.array(setup) * 1e3, np.array(solve) * 1e3, np.array(total) * 1e3, np.array(cpu) * 1e3, diagnostics
 
 
 def statistics(values: np.ndarray) -> str:
@@ -81,12 +83,19 @@ def main(closed_loop: bool = True) -> None:
     reference = load_reference(reference_path(SCENARIO), period=0.001)
     print(f"controller step time on {SCENARIO} replay ({reference.sample_count} steps), ms: mean median p99 max")
     print(f"{'controller':14s} {'set-up':>27s} {'solve':>27s} {'total':>27s}  CPU mean | paper avg (peak)")
+    solver_counts = {}
     for name in CONTROLLERS:
-        setup, solve, total, cpu = replay(name, reference)
+        setup, solve, total, cpu, counts = replay(name, reference)
         print(
             f"{name:14s} {statistics(setup):>27s} {statistics(solve):>27s} {statistics(total):>27s} "
             f"  {np.mean(cpu):6.3f} | {PAPER_AVERAGE_MS[name]:.1f} ({PAPER_PEAK_MS[name]:.1f})"
         )
+        if "shortcut_solves" in counts:
+            solver_counts[name] = (
+                f"{counts['shortcut_solves']} by the active-set shortcut, {counts['solver_solves']} by proxsuite"
+            )
+    for name, counts in solver_counts.items():
+        print(f"{name:14s} QPs: {counts}")
     if closed_loop:
         from pipelines.simulate_command import simulate
 

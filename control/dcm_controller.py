@@ -38,7 +38,8 @@ class DCMController:
         # Per axis in Python floats: the same operations, in the same order, as on (2,) arrays.
         zmp_x, zmp_y = float(zmp[0]), float(zmp[1])
         measured = math.isfinite(zmp_x) and math.isfinite(zmp_y)
-        proportional, zmp_gain, integral_gain = 1.0 + g.dcm_proportional / omega, g.dcm_zmp / omega, g.dcm_integral / omega
+        proportional = 1.0 + g.dcm_proportional / omega
+        zmp_gain, integral_gain = g.dcm_zmp / omega, g.dcm_integral / omega
         leak = 1.0 - g.integral_leak_rate * dt
         desired = np.array(zmp_reference, dtype=float)
         integral = [0.0, 0.0]

@@ -141,5 +141,6 @@ class FootDamping:
                 stance_motion = placements[foot] * reference.inverse()
             carried_rotation = carried.rotation
             carried_rate = pin.log3(carried_rotation @ previous_carried.rotation.T) / dt
-            self.angular_velocities[foot] = carried_rate + carried_rotation @ (rotation @ ((angle - previous_angle) / dt))
+            turning = rotation @ ((angle - previous_angle) / dt)
+            self.angular_velocities[foot] = carried_rate + carried_rotation @ turning
         return placements

@@ -48,7 +48,8 @@ def test_a_kept_active_set_is_solved_without_the_solver_and_is_the_optimum(seed)
     assert at_upper.any() and at_lower.any()
     np.testing.assert_allclose(values[at_upper], moved.inequality_upper[at_upper], atol=1e-9)
     np.testing.assert_allclose(values[at_lower], moved.inequality_lower[at_lower], atol=1e-9)
-    stationarity = (moved.hessian @ solution.x + moved.gradient + moved.equality_matrix.T @ solution.equality_multipliers
+    multipliers = solution.equality_multipliers
+    stationarity = (moved.hessian @ solution.x + moved.gradient + moved.equality_matrix.T @ multipliers
                     + moved.inequality_matrix.T @ z)
     assert np.max(np.abs(stationarity)) < 1e-9
     assert np.max(np.abs(moved.equality_matrix @ solution.x - moved.equality_vector)) < 1e-9
@@ -75,11 +76,11 @@ def test_a_changed_active_set_goes_to_the_solver_and_gives_the_next_guess():
     again = front.solve(nearby(loose, 1e-3))
     assert (front.solver_solves, front.shortcut_solves) == (2, 1)
     assert np.all(again.inequality_multipliers == 0.0)
-    assert_kkt_without_active_rows = np.linalg.solve(
+    unconstrained = np.linalg.solve(
         np.block([[loose.hessian, loose.equality_matrix.T], [loose.equality_matrix, np.zeros((3, 3))]]),
         np.concatenate([-(loose.gradient + 1e-3), loose.equality_vector]),
     )[:12]
-    np.testing.assert_allclose(again.x, assert_kkt_without_active_rows, atol=1e-10)
+    np.testing.assert_allclose(again.x, unconstrained, atol=1e-10)
 
 
 def test_rows_whose_bound_became_infinite_are_dropped_from_the_guess():
