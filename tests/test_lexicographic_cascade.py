@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from control.solvers.lexicographic_cascade import LexicographicCascade, null_space
+from control.solvers.lexicographic_cascade import LexicographicCascade, nested_null_space, null_space
 from control.solvers.osqp_solver import OsqpSolver
 from control.solvers.proxsuite_solver import ProxsuiteSolver
 from control.tasks.task_rows import TaskRows
@@ -112,3 +112,23 @@ def test_bounds_on_variables_read_as_rows_of_the_identity_give_the_general_rows_
         np.testing.assert_allclose(first.x, second.x, atol=1e-7)
     assert np.all(first.x[[0, 2, 3, 5, 7, 8]] <= upper + 1e-7) and np.all(first.x[[0, 2, 3, 5, 7, 8]] >= lower - 1e-7)
     assert np.any(np.isclose(np.abs(first.x[[0, 2, 3, 5, 7, 8]]), 0.3, atol=1e-7))  # a bound binds
+
+
+@pytest.mark.parametrize("rows", [1, 3])
+def test_nested_null_space_is_the_basis_times_the_kernel(rows):
+    """``nested_null_space(N, A)``: orthonormal, in the kernel of the level above and of ``A N``."""
+    rng = np.random.default_rng(rows)
+    above = rng.normal(size=(12, 38))
+    basis = null_space(above, 1e-9, float(np.linalg.norm(above)))  # 38 x 26
+    reduced = rng.normal(size=(rows, 38)) @ basis
+    nested = nested_null_space(basis, reduced, 1e-9, float(np.linalg.norm(reduced)))  # the reflector path
+    assert nested.shape == (38, 26 - rows)
+    np.testing.assert_allclose(nested.T @ nested, np.eye(26 - rows), atol=1e-12)
+    np.testing.assert_allclose(above @ nested, 0.0, atol=1e-12)
+    np.testing.assert_allclose(reduced @ (basis.T @ nested), 0.0, atol=1e-12)
+    # The same subspace as the explicit product (bases may differ by a rotation).
+    explicit = basis @ null_space(reduced, 1e-9, float(np.linalg.norm(reduced)))
+    np.testing.assert_allclose(nested @ nested.T, explicit @ explicit.T, atol=1e-12)
+    # A rank-deficient level goes through the SVD: rows the levels above already fixed count as 0.
+    deficient = np.vstack([reduced, reduced[:1]])
+    assert nested_null_space(basis, deficient, 1e-9, float(np.linalg.norm(deficient))).shape == (38, 26 - rows)

@@ -26,7 +26,9 @@ bases is orthonormal, and its span is the null space of ``[A_0; ...; A_k]``.
 ``(A_k N_{k-1})^T`` when every diagonal entry of its R exceeds ``rank_tolerance``
 times the Frobenius norm of ``A_k`` (full row rank), otherwise it comes from the
 SVD with that rank threshold, so that rows the levels above already fixed count
-as rank 0. Each factorisation is of one level's few rows, not of the stack.
+as rank 0; at full rank the product ``N_{k-1} Z_k`` is formed by applying the QR's
+Householder reflectors to ``N_{k-1}`` (``ormqr``), without forming ``Z_k``. Each
+factorisation is of one level's few rows, not of the stack.
 
 Active-set shortcut (``exact_shortcut``): the level's QP is strictly convex,
 so a point satisfying its KKT conditions is its unique optimum. Guessing which
@@ -110,6 +112,22 @@ def null_space(matrix: np.ndarray, rank_tolerance: float, scale: float | None = 
     reference = singular[0] if scale is None else scale
     rank = int(np.sum(singular > rank_tolerance * reference))
     return right[rank:].T
+
+
+def nested_null_space(basis: np.ndarray, matrix: np.ndarray, rank_tolerance: float, scale: float) -> np.ndarray:
+    """``basis @ null_space(matrix, rank_tolerance, scale)`` (an orthonormal basis times its kernel).
+
+    At full row rank the product ``basis Q`` is formed from the Householder reflectors of the
+    QR of ``matrix^T`` (LAPACK ``ormqr``) without forming ``Q``, and its trailing columns kept.
+    """
+    rows, columns = matrix.shape
+    if 0 < rows < columns:
+        factor, reflectors, _, info = lapack.dgeqrf(matrix.T)
+        if info == 0 and np.abs(factor.diagonal()).min() > rank_tolerance * scale:
+            product, _, info = lapack.dormqr(b"R", b"N", factor, reflectors, basis, max(1, basis.shape[0]) * 64)
+            if info == 0:
+                return product[:, rows:]
+    return basis @ null_space(matrix, rank_tolerance, scale)
 
 
 def symmetric_solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:
@@ -330,8 +348,10 @@ class LexicographicCascade:
             level_solutions.append(x)
             if k < last:
                 scale = float(np.sqrt(np.vdot(level.matrix, level.matrix)))  # Frobenius norm: no second SVD
-                kernel = null_space(A, self.rank_tolerance, scale)
-                basis = kernel if k == 0 else basis @ kernel
+                if k == 0:
+                    basis = null_space(A, self.rank_tolerance, scale)
+                else:
+                    basis = nested_null_space(basis, A, self.rank_tolerance, scale)
         return CascadeResult(x, level_solutions, total_time, iterations, failed_levels, qp_levels)
 
     def _selected_columns(self, inequality_matrix: np.ndarray) -> np.ndarray | None:
