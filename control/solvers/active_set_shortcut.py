@@ -17,8 +17,9 @@ every KKT condition of the full QP holds to ``tolerance`` at that point —
 stationarity and the equality rows (checked, not assumed from the solve),
 every inequality row inside ``[l - tol, u + tol]``, each multiplier of ``W``
 of its bound's sign (``>= -tol``), complementarity by construction — the point
-is the QP's optimum (unique: ``H`` is positive definite) to the same absolute
-tolerance the fallback solver is asked for, so the solver is not called.
+is an optimum of the convex QP (the optimum when ``H`` is positive definite, as in
+the TSID QP) to the same absolute tolerance the fallback solver is asked for, so
+the solver is not called.
 
 A whole-body QP at 1 kHz keeps its active set for hundreds of steps (the
 corner forces at their minimum stay so, a joint at its limit stays so), so the
