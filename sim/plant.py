@@ -62,10 +62,11 @@ class PlantSettings:
     # and < 2 N against 1e-6 (bench_simulator) while needing ~1 iteration per step instead of 2-5.
     newton_relative_tolerance: float = 1.0e-2
     modified_newton: bool = True  # keep the Newton Jacobian across steps while it converges
-    # A step that has not converged in this many iterations is halved. Converging steps take 1-3;
-    # at a sole's lift-off the iteration can cycle, and Exudyn's 25 (with a Jacobian at each
-    # restart) cost the IK's walk20 0.75 ms a period against 0.51 ms with 8, for the same motion.
-    newton_max_iterations: int = 8
+    # A step that has not converged in this many iterations is halved (Exudyn's default, 25).
+    # Fewer make a cycling lift-off step (IK, walk20) cheaper, 0.75 -> 0.51 ms a period with 8,
+    # but on the stairs 8 and 12 let the IK's run fall into ~30 integrator steps a period
+    # (real-time factor 0.08 against 0.73); 15 held there. Kept at the default.
+    newton_max_iterations: int = 25
     # Consistent initial accelerations: needed for an exact free fall, but their contact
     # evaluation at a pre-loaded rest fails on inclines (discontinuous iteration); a
     # pre-loaded standing start is at rest, so zero initial accelerations are nearly consistent.
