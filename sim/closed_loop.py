@@ -120,7 +120,7 @@ class _ClosedLoop:
         start = clock.perf_counter()
         row = int(round(time / self.period))
         state = plant.measure(time)
-        if not (np.all(np.isfinite(state.q)) and np.all(np.isfinite(state.v))):
+        if not (np.isfinite(state.q).all() and np.isfinite(state.v).all()):
             return self.end("integrator_failed", time, f"t = {time:.3f} s: non-finite state")
         self.log_plant(row, state)
         self.recorder.rows = row + 1
@@ -320,7 +320,7 @@ def _command_problem(command: Command) -> str | None:
         return f"controller returned {type(command).__name__}, not a Command"
     for name in ("joint_positions", "joint_velocities", "joint_torques"):
         values = getattr(command, name)
-        if values is not None and not np.all(np.isfinite(np.asarray(values, dtype=float))):
+        if values is not None and not np.isfinite(np.asarray(values, dtype=float)).all():
             return f"non-finite {name} in the {command.mode} command"
     return None
 
