@@ -112,6 +112,14 @@ def test_bounds_on_variables_read_as_rows_of_the_identity_give_the_general_rows_
         np.testing.assert_allclose(first.x, second.x, atol=1e-7)
     assert np.all(first.x[[0, 2, 3, 5, 7, 8]] <= upper + 1e-7) and np.all(first.x[[0, 2, 3, 5, 7, 8]] >= lower - 1e-7)
     assert np.any(np.isclose(np.abs(first.x[[0, 2, 3, 5, 7, 8]]), 0.3, atol=1e-7))  # a bound binds
+    # Consecutive columns (the joints v[6:] of the IK) are read as a slice: the same cascade again.
+    levels, C, lower, upper = random_cascade(seed)
+    consecutive = LexicographicCascade(OsqpSolver, damping=1e-3)
+    assert consecutive._selected_columns(C[3:]) == slice(3, 10)
+    for _ in range(2):
+        first = consecutive.solve(levels, C[3:], lower[3:], upper[3:])
+        second = general.solve(levels, 2.0 * C[3:], 2.0 * lower[3:], 2.0 * upper[3:])
+        np.testing.assert_allclose(first.x, second.x, atol=1e-7)
 
 
 @pytest.mark.parametrize("rows", [1, 3])

@@ -354,8 +354,9 @@ class LexicographicCascade:
                     basis = nested_null_space(basis, A, self.rank_tolerance, scale)
         return CascadeResult(x, level_solutions, total_time, iterations, failed_levels, qp_levels)
 
-    def _selected_columns(self, inequality_matrix: np.ndarray) -> np.ndarray | None:
-        """The column of each row if ``inequality_matrix`` is rows of the identity (joint bounds), else None.
+    def _selected_columns(self, inequality_matrix: np.ndarray) -> np.ndarray | slice | None:
+        """The column of each row if ``inequality_matrix`` is rows of the identity (joint bounds), else None
+        (a slice when the columns are consecutive, as the joints' ``v[6:]``).
 
         Kept for the matrix last seen (the formulation passes the same one every step)."""
         cached = self._selection
@@ -368,5 +369,7 @@ class LexicographicCascade:
             ones = inequality_matrix == 1.0
             if np.all(ones.sum(axis=1) == 1) and np.count_nonzero(inequality_matrix) == inequality_matrix.shape[0]:
                 columns = np.argmax(ones, axis=1)
+                if np.array_equal(columns, np.arange(columns[0], columns[0] + columns.size)):
+                    columns = slice(int(columns[0]), int(columns[0]) + columns.size)  # rows of N and x as views
         self._selection = (inequality_matrix.copy(), columns)
         return columns
