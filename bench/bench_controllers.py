@@ -1,21 +1,15 @@
 """Per-step compute time of the three whole-body controllers on walk20, beside the paper's Table VIII.
 
-Two measurements per controller:
-
-1. *replay*: the controller steps through every sample of the walk20 reference
-   (10 491 steps) on an ideal plant: the "measured" state is the reference
-   itself for TSID torque (its configuration, finite-difference velocity) and the
-   controller's own integrated state for the position schemes, with the planned
-   ZMP. No simulator, so the figures are the controller alone: mean, median, p99 and max of set-up
-   (stabiliser, pinocchio, task and QP assembly) and solve (proxsuite, or the KKT solve of the
-   active-set shortcut or of a cascade level), in ms, and the mean thread CPU time of a step (what
-   a shared machine's load does not inflate); for the TSID controllers, how many of their QPs the
-   active-set shortcut solved and how many went to proxsuite.
-2. *closed loop*: one simulated walk20 run (Exudyn plant + controller); its
-   status and real-time factor (simulated time / wall time, >= 1 is real time),
-   and the wall time per control period of the controller, of the rest of the
-   Python loop (measurement, logging, fall check) and of Exudyn;
-   TSID torque only unless ``BENCH_CONTROLLERS_CLOSED_LOOP=all``.
+The controller steps through every sample of the walk20 reference
+(10 491 steps) on an ideal plant: the "measured" state is the reference
+itself for TSID torque (its configuration, finite-difference velocity) and the
+controller's own integrated state for the position schemes, with the planned
+ZMP. No simulator, so the figures are the controller alone: mean, median, p99 and max of set-up
+(stabiliser, pinocchio, task and QP assembly) and solve (proxsuite, or the KKT solve of the
+active-set shortcut or of a cascade level), in ms, and the mean thread CPU time of a step (what
+a shared machine's load does not inflate); for the TSID controllers, how many of their QPs the
+active-set shortcut solved and how many went to proxsuite. The same controllers in the
+simulated closed loop: ``bench/bench_closed_loop.py``.
 
 Peak resident memory of the process (MB) at the end. Table VIII (paper, 20 cm
 walk): IK 0.5 ms average (2 ms peak); TSID position 1.2 ms (4.5 ms); TSID
@@ -24,7 +18,6 @@ torque 1.0 ms (2.8 ms).
 
 from __future__ import annotations
 
-import os
 import resource
 import time
 
@@ -79,7 +72,7 @@ def statistics(values: np.ndarray) -> str:
     return f"{np.mean(values):6.3f} {np.median(values):6.3f} {np.percentile(values, 99):6.3f} {np.max(values):6.2f}"
 
 
-def main(closed_loop: bool = True) -> None:
+def main() -> None:
     reference = load_reference(reference_path(SCENARIO), period=0.001)
     print(f"controller step time on {SCENARIO} replay ({reference.sample_count} steps), ms: mean median p99 max")
     print(f"{'controller':14s} {'set-up':>27s} {'solve':>27s} {'total':>27s}  CPU mean | paper avg (peak)")
@@ -96,30 +89,6 @@ def main(closed_loop: bool = True) -> None:
             )
     for name, counts in solver_counts.items():
         print(f"{name:14s} QPs: {counts}")
-    if closed_loop:
-        from pipelines.simulate_command import simulate
-
-        # The position schemes fall in walk20 in this plant (README, Controllers) and a falling
-        # robot slows Exudyn to minutes per run: only on request.
-        closed = CONTROLLERS if os.environ.get("BENCH_CONTROLLERS_CLOSED_LOOP") == "all" else ("tsid-torque",)
-        print(f"closed loop on {SCENARIO} (Exudyn plant + controller; BENCH_CONTROLLERS_CLOSED_LOOP=all for every controller):")
-        for name in closed:
-            log = simulate(SCENARIO, name, progress=False)
-            m = log.metadata
-            step = (log["setup_time"] + log["solve_time"]) * 1e3
-            periods = max(m["simulated_time"] / m["control_period"], 1.0)
-            per_period = {
-                "controller": m["controller_wall_time"],
-                "other Python": m["python_wall_time"] - m["controller_wall_time"],
-                "Exudyn": m["exudyn_wall_time"],
-            }
-            split = ", ".join(f"{key} {1e3 * value / periods:.3f}" for key, value in per_period.items())
-            print(
-                f"{name:14s} {m['status']:16s} {m['simulated_time']:6.2f} s simulated, wall {m['wall_time']:6.1f} s, "
-                f"real-time factor {m['real_time_factor']:.2f} (per CPU second {m['cpu_real_time_factor']:.2f}); "
-                f"controller mean {np.nanmean(step):.3f} median {np.nanmedian(step):.3f} ms; "
-                f"wall ms per period: {split}"
-            )
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"peak RSS {peak:.0f} MB")
 
