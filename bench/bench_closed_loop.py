@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import resource
+
+from bench.peak_memory import peak_resident_mib
 
 SCENARIO = "walk20"
 CONTROLLERS = ("ik", "tsid-position", "tsid-torque")
@@ -30,7 +31,7 @@ def _one_run(controller: str, threads: int) -> dict:
 
     log = simulate(SCENARIO, controller, progress=False, threads=threads)
     metadata = dict(log.metadata)
-    metadata["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    metadata["peak_rss_mib"] = peak_resident_mib()
     return metadata
 
 

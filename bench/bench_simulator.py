@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import resource
 import statistics
+
+from bench.peak_memory import peak_resident_mib
 
 DURATION = 3.0  # s of standing
 RUNS = 3
@@ -50,7 +51,7 @@ def _one_run(mode: str, plant_overrides: dict) -> dict:
     settings = ClosedLoopSettings(plant=PlantSettings(contact=ContactParameters(**contact), **plant))
     log = run_closed_loop(stance.scenario(), reference, StandingController(robot, mode), settings, robot=robot)
     metadata = dict(log.metadata)
-    metadata["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    metadata["peak_rss_mib"] = peak_resident_mib()
     return metadata
 
 
