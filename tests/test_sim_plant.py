@@ -125,3 +125,24 @@ def test_a_waist_force_accelerates_the_floating_robot_com_as_f_over_m(robot, sta
     shift = pin.centerOfMass(robot.model, data, moved) - pin.centerOfMass(robot.model, data, q)
     # linear momentum rate = F exactly; the time discretisation of the rotating base leaves ~0.2 %
     np.testing.assert_allclose(shift, 0.5 * force / robot.mass * 0.1**2, rtol=1e-2)
+
+
+def test_exudyn_threads_change_round_off_only(robot, stance):
+    """Two worker threads split the sphere kinematics: same motion and wrenches as one, to round-off."""
+    q = stance.q.copy()
+    q[2] -= static_penetration(robot, ContactParameters(), 2)
+    q[7:] += 0.02  # off the stance, so the servos move the robot
+    results = []
+    for threads in (1, 2):
+        plant = TalosPlant(robot, stance.surfaces, q, np.zeros(robot.nv), "position", PlantSettings(threads=threads))
+        hold = Command(mode="position", joint_positions=stance.q[7:], joint_velocities=np.zeros(robot.n_actuated))
+        plant.apply(hold, plant.measure(0.0))
+        plant.run(0.1, lambda time: True)
+        results.append(plant.measure(0.1))
+    one, two = results
+    assert np.abs(one.q - q).max() > 1e-3  # it moved
+    np.testing.assert_allclose(two.q, one.q, atol=1e-9)
+    for foot in ("left", "right"):
+        np.testing.assert_allclose(two.wrenches[foot], one.wrenches[foot], atol=1e-4 * robot.mass * 9.81)
+    with pytest.raises(ValueError, match="threads"):
+        PlantSettings(threads=0)
