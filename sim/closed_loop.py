@@ -124,8 +124,7 @@ class _ClosedLoop:
             return self.end("integrator_failed", time, f"t = {time:.3f} s: non-finite state")
         self.log_plant(row, state)
         self.recorder.rows = row + 1
-        pin.forwardKinematics(self.model, self.data, state.q)
-        fall = self.fall.check(self.data)
+        fall = self.fall.check(plant.data)  # the joint placements the sensing just computed at q
         if fall is not None:
             self.log_missing_actuation(row)
             return self.end("fell", time, f"t = {time:.3f} s: {fall}")

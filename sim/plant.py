@@ -151,14 +151,16 @@ class TalosPlant:
         self._last_applied = np.zeros(robot.n_actuated)
         self._waist_force = np.zeros(3)
         self._initial = (x, x_dot)
-        # Velocity indices of each leg's joints (universe and root excluded), the same in Exudyn coordinates.
+        # Per foot, in FOOT_NAMES order: the sole frame and the velocity indices of its leg's joints
+        # (universe and root excluded), the same in Exudyn coordinates.
         model = robot.model
-        self._leg_columns = {
-            foot: np.array([model.joints[j].idx_v for j in model.supports[robot.feet[foot].parent_joint_id][2:]])
+        self._soles = [
+            (
+                robot.feet[foot].sole_frame_id,
+                np.array([model.joints[j].idx_v for j in model.supports[robot.feet[foot].parent_joint_id][2:]]),
+            )
             for foot in FOOT_NAMES
-        }
-        self._leg_columns_by_index = [self._leg_columns[foot] for foot in FOOT_NAMES]
-        self._sole_frames = [robot.feet[foot].sole_frame_id for foot in FOOT_NAMES]
+        ]
         self.simulation_settings = self._simulation_settings()
         self.solver = exu.MainSolverImplicitSecondOrder()
         self.current_time = 0.0
@@ -216,9 +218,8 @@ class TalosPlant:
         # directly: numpy's solve costs ~20 us a call inside the loop for these 6 x 6 systems.
         solved = np.empty((len(FOOT_NAMES), 6))  # fresh: the state's wrenches are views of it
         placements = []
-        for index, frame in enumerate(self._sole_frames):
+        for index, (frame, columns) in enumerate(self._soles):
             placements.append(pin.updateFramePlacement(model, data, frame))
-            columns = self._leg_columns_by_index[index]
             leg = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)[:, columns].T
             _, _, wrench, info = dgesv(leg, generalized[columns])
             if info != 0:
