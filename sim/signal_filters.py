@@ -77,29 +77,56 @@ class ButterworthLowPass:
 
 
 class FilterBank:
-    """Consecutive channel groups with their own low-pass settings, run as one bank per distinct setting."""
+    """Consecutive channel groups with their own low-pass settings, stepped as ONE stacked filter.
+
+    Every group's ``scipy.signal.butter`` coefficients (designed once, by ``ButterworthLowPass``) are
+    laid out per channel in ``(n + 1, channels)`` arrays, ``n`` the highest order, a lower order padded
+    with zero coefficients (its extra states stay exactly 0) and a disabled group as ``b = a = [1, 0..]``
+    (``y = x`` exactly). One transposed-direct-form-II update then runs every channel with ``3 n + 3``
+    numpy operations on preallocated arrays, the same arithmetic per channel as ``ButterworthLowPass``.
+    """
 
     def __init__(self, sample_rate: float, groups: list[tuple[LowPassSettings, int]]):
         self.size = sum(count for _, count in groups)
-        by_settings: dict[LowPassSettings, list[int]] = {}
+        order = max(settings.order if settings.enabled else 1 for settings, _ in groups)
+        self.order = order
+        self.b = np.zeros((order + 1, self.size))
+        self.a = np.zeros((order + 1, self.size))
+        self.zi = np.zeros((order, self.size))  # steady state of a unit constant input, per channel
         start = 0
         for settings, count in groups:
-            by_settings.setdefault(settings, []).extend(range(start, start + count))
+            columns = slice(start, start + count)
+            if settings.enabled:
+                design = ButterworthLowPass(settings, sample_rate, 1)
+                self.b[: settings.order + 1, columns] = design.b[:, None]
+                self.a[: settings.order + 1, columns] = design.a[:, None]
+                self.zi[: settings.order, columns] = design.zi[:, None]
+            else:
+                self.b[0, columns] = self.a[0, columns] = 1.0
             start += count
-        self.banks = [
-            (np.array(indices), ButterworthLowPass(settings, sample_rate, len(indices)))
-            for settings, indices in by_settings.items()
-        ]
-        self.single = len(self.banks) == 1  # the usual case: one filter for every channel
+        self.state = np.zeros((order, self.size))
+        self._scratch = np.empty(self.size)
 
     def reset(self, initial: np.ndarray) -> None:
-        for indices, bank in self.banks:
-            bank.reset(initial[indices])
+        """Steady state for the constant input ``initial`` (channels,)."""
+        np.multiply(self.zi, np.asarray(initial, dtype=float), out=self.state)
+
+    def step_into(self, sample: np.ndarray, output: np.ndarray) -> None:
+        """Filter one new sample (channels,) into ``output`` (channels,), which must not be ``sample``."""
+        b, a, state, scratch = self.b, self.a, self.state, self._scratch
+        np.multiply(b[0], sample, out=output)
+        output += state[0]  # y = b0 x + z1
+        last = self.order - 1
+        for i in range(self.order):  # z_i = (b_i x - a_i y) + z_(i+1), z_n = b_n x - a_n y
+            row = state[i]
+            np.multiply(b[i + 1], sample, out=row)
+            np.multiply(a[i + 1], output, out=scratch)
+            row -= scratch
+            if i < last:
+                row += state[i + 1]
 
     def step(self, sample: np.ndarray) -> np.ndarray:
-        if self.single:
-            return self.banks[0][1].step(sample)
+        """Filtered value of one new sample (channels,), a new array."""
         output = np.empty(self.size)
-        for indices, bank in self.banks:
-            output[indices] = bank.step(sample[indices])
+        self.step_into(np.asarray(sample, dtype=float), output)
         return output

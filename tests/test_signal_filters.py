@@ -55,6 +55,25 @@ def test_a_bank_of_mixed_settings_equals_its_filters_run_apart():
     np.testing.assert_allclose(together[:, 2], lfilter(b, a, signal[:, 2]), atol=1e-12)
 
 
+def test_the_stacked_bank_is_its_per_group_filters_bit_for_bit():
+    """One stacked update (orders padded with zeros, a disabled group as y = x) = every group's own filter."""
+    groups = [(LowPassSettings(), 3), (LowPassSettings(cutoff=50.0, order=4), 2), (LowPassSettings(enabled=False), 2),
+              (LowPassSettings(cutoff=7.0, order=1), 1)]
+    bank = FilterBank(RATE, groups)
+    assert bank.order == 4 and bank.b.shape == (5, 8)
+    signal = np.random.default_rng(2).normal(size=(300, 8)) * [1.0, 10.0, 400.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    initial = signal[0] + 1.0
+    bank.reset(initial)
+    stacked = np.array([bank.step(sample) for sample in signal])
+    start = 0
+    for settings, count in groups:
+        columns = slice(start, start + count)
+        alone = ButterworthLowPass(settings, RATE, count)
+        alone.reset(initial[columns])
+        np.testing.assert_array_equal(stacked[:, columns], np.array([alone.step(x) for x in signal[:, columns]]))
+        start += count
+
+
 def test_disabled_filter_passes_the_signal():
     bank = ButterworthLowPass(LowPassSettings(enabled=False), RATE, 2)
     np.testing.assert_array_equal(bank.step(np.array([1.0, 2.0])), [1.0, 2.0])
