@@ -14,7 +14,8 @@ instant of the event.
 
 ``ClosedLoopSettings.sensing`` (``sim.sensing``) chooses what the controller
 reads: the plant's truth (default, ``ideal``) or the estimate of the sensing
-chain (sensors, filters, base estimator), with ``latency`` control periods
+chain (sensors, filters, base estimator; run as ``sim.fused_sensing``'s compiled kernel, which equals
+``sim.sensing.SensingChain`` to round-off), with ``latency`` control periods
 between a measurement and its command acting. The log's q, v, wrenches, CoPs
 and ZMP stay the truth (the metrics judge what the robot really did); the
 estimate is logged beside them as ``estimated_q``, ``estimated_v`` and
@@ -45,7 +46,7 @@ from sim.exudyn_module import MODULE_NAME as EXUDYN_MODULE_NAME
 from sim.fall_detection import FallDetector, FallThresholds
 from sim.plant import PlantError, PlantSettings, TalosPlant
 from sim.run_log import RunLog
-from sim.sensing import SensingChain, SensingSettings, profile_name
+from sim.sensing import SensingSettings, profile_name
 from sim.setting_checks import require_number
 from sim.terrain_contact import static_penetration
 
@@ -133,7 +134,7 @@ class _ClosedLoop:
         self.python_time = 0.0
         self.contact_reference = {foot: reference.contact(foot) for foot in FOOT_NAMES}
         sensing = settings.sensing
-        self.sensing: SensingChain | None = None  # None: the controller reads the plant's truth
+        self.sensing = None  # a FusedSensingChain; None: the controller reads the plant's truth
         self.latency = sensing.latency
         self.pending: deque[Command] = deque()  # commands not yet acting (latency)
         self.sensing_time = 0.0
@@ -311,7 +312,9 @@ class _ClosedLoop:
         cpu_start = self.cpu_start = clock.process_time()
         initial = plant.measure(0.0)
         if self.settings.sensing.estimate:
-            self.sensing = SensingChain(
+            from sim.fused_sensing import FusedSensingChain  # numba: imported by estimate runs only
+
+            self.sensing = FusedSensingChain(
                 robot, self.settings.sensing, self.period, np.asarray(self.settings.plant.gravity),
                 self.settings.plant.contact.contact_force_threshold, self.zmp_plane_height,
             )
