@@ -11,6 +11,7 @@ from sim.sensors import (
     InertialChannelSettings,
     InertialTriad,
     JointEncoders,
+    SensorNoise,
 )
 
 SAMPLES = 100_000
@@ -110,6 +111,52 @@ def test_a_seed_reproduces_the_readings_bit_for_bit():
     other = JointEncoders(settings, 32, PERIOD, generator(4)).read(truth)
     np.testing.assert_array_equal(first[0][0], first[1][0])
     assert not np.array_equal(first[0][0], other[0])
+
+
+@pytest.mark.parametrize("encoder, gyroscope", [
+    (EncoderSettings(position_noise=1e-3, velocity_noise=0.01), InertialChannelSettings(noise=2e-4, bias_random_walk=1e-5,
+                                                                                        initial_bias=(0.1, 0.0, -0.2))),
+    (EncoderSettings(velocity_noise=0.01), InertialChannelSettings(bias_random_walk=1e-5)),
+    (EncoderSettings(position_noise=1e-3), InertialChannelSettings(noise=2e-4)),
+], ids=["all", "velocity-and-bias-only", "position-and-white-only"])
+def test_pre_drawn_noise_blocks_are_the_sensors_draws_bit_for_bit(encoder, gyroscope):
+    """Blocks of 7 periods (refilled 4 times) = the sensors' one-period draws from the same generators."""
+    accelerometer = InertialChannelSettings(noise=1.7e-2, bias_random_walk=1e-4)
+    force_torque = ForceTorqueSettings(force_noise=1.0, moment_noise=0.05, offset=(2.0, -2.0, 5.0, 0.2, -0.2, 0.0))
+    n = 4
+    sensors = (JointEncoders(encoder, n, PERIOD, generator(1)), InertialTriad(gyroscope, PERIOD, generator(2)),
+               InertialTriad(accelerometer, PERIOD, generator(3)), ForceTorqueSensor(force_torque, generator(4)),
+               ForceTorqueSensor(force_torque, generator(5)))
+    blocks = SensorNoise(encoder, gyroscope, accelerometer, force_torque, n, PERIOD,
+                         [generator(seed) for seed in range(1, 6)], block=7)
+    positions = np.linspace(0.1, 0.4, n)
+    previous = None
+    for _ in range(30):
+        reading, velocity = sensors[0].read(positions)
+        position_noise, additive = blocks.advance()
+        expected = positions if position_noise is None else positions + position_noise
+        np.testing.assert_array_equal(reading, expected)
+        difference = np.zeros(n) if previous is None else (expected - previous) / PERIOD
+        np.testing.assert_array_equal(velocity, difference + additive[:n])  # the velocity noise row
+        previous = expected
+        # with zero truth the triads and F/T read exactly their bias + noise and offset + noise
+        readings = np.concatenate([sensors[1].read(np.zeros(3)), sensors[2].read(np.zeros(3)),
+                                   sensors[3].read(np.zeros(6)), sensors[4].read(np.zeros(6))])
+        np.testing.assert_array_equal(readings, additive[n:])
+
+
+def test_noise_free_sensors_give_one_constant_row_without_drawing():
+    offset = (1.0, 0.0, 0.0, 0.0, 0.0, 0.5)
+    blocks = SensorNoise(EncoderSettings(), InertialChannelSettings(initial_bias=(0.0, 0.01, 0.0)),
+                         InertialChannelSettings(), ForceTorqueSettings(offset=offset), 2, PERIOD,
+                         [generator(seed) for seed in range(5)])
+    position_noise, additive = blocks.advance()
+    assert position_noise is None
+    np.testing.assert_array_equal(additive, [0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.0, *offset, *offset])
+    assert blocks.advance()[1] is additive
+    silent = SensorNoise(EncoderSettings(), InertialChannelSettings(), InertialChannelSettings(), ForceTorqueSettings(),
+                         2, PERIOD, [generator(seed) for seed in range(5)])
+    assert silent.advance() == (None, None)
 
 
 @pytest.mark.parametrize(
