@@ -1,12 +1,15 @@
 """Sensing and estimation cost per control period, and the memory of a run with and without it.
 
-Part 1 (this process): ``SensingChain.sense`` (encoders, IMU, F/T, the 50-channel
-Butterworth bank, base estimator, wrenches back to the world, CoPs and ZMP) per
-call, on a consistent standing measurement, for the ``estimated`` and ``noisy``
-profiles, beside the plant's own ``TalosPlant.measure`` (the ground-truth
-sensing every run pays) in the same process: medians of 7 batches of 1000
-calls (wall ms, and CPU ms of the process, which a dedicated core would take on a shared machine)
-and their ratio. Issue #13's goal: under 0.05 ms a period.
+Part 1 (this process): one ``sense`` call (encoders, IMU, F/T, the 50-channel
+Butterworth bank, base estimator, wrenches back to the world, CoPs and ZMP) of the
+closed loop's ``FusedSensingChain`` (``sim.fused_sensing``, numba kernel) and of the
+clear ``SensingChain`` it equals (``sim.sensing``), on a consistent standing
+measurement (both soles loaded), for the ``estimated`` and ``noisy`` profiles, beside
+the plant's own ``TalosPlant.measure`` (the ground-truth sensing every run pays):
+medians of 7 batches of 1000 calls, the batches of all five interleaved, in wall ms
+and in thread CPU ms (what a dedicated core would take on a shared machine), and the
+CPU ratio to ``measure``. Issue #13's goal: under 0.05 ms a period. Also the fused
+kernel's start-up in this fresh process (import numba, load or compile the kernel).
 
 Part 2 (child processes): a 2 s walk20 run of TSID torque with ``ideal`` and
 with ``estimated`` sensing: the sensing chain's wall ms per period measured in
@@ -20,6 +23,7 @@ import multiprocessing
 import os
 import statistics
 import time
+from pathlib import Path
 
 from bench.peak_memory import peak_resident_mib
 
@@ -28,22 +32,24 @@ CALLS = 1000
 RUN_DURATION = 2.0  # s of walk20
 
 
-def _median_ms(function) -> tuple[float, float]:
-    """Median (wall ms, CPU ms of this process) per call: on a shared machine the CPU time is what a
-    dedicated core would take."""
-    for _ in range(100):
-        function()
-    wall, cpu = [], []
-    for _ in range(BATCHES):
-        start, start_cpu = time.perf_counter(), time.process_time()
-        for _ in range(CALLS):
+def _median_ms(functions: dict) -> dict[str, tuple[float, float]]:
+    """Median (wall ms, thread CPU ms) per call of each function, their batches interleaved."""
+    for function in functions.values():
+        for _ in range(100):
             function()
-        wall.append((time.perf_counter() - start) / CALLS * 1e3)
-        cpu.append((time.process_time() - start_cpu) / CALLS * 1e3)
-    return statistics.median(wall), statistics.median(cpu)
+    wall = {name: [] for name in functions}
+    cpu = {name: [] for name in functions}
+    for _ in range(BATCHES):
+        for name, function in functions.items():
+            start, start_cpu = time.perf_counter(), time.thread_time()
+            for _ in range(CALLS):
+                function()
+            wall[name].append((time.perf_counter() - start) / CALLS * 1e3)
+            cpu[name].append((time.thread_time() - start_cpu) / CALLS * 1e3)
+    return {name: (statistics.median(wall[name]), statistics.median(cpu[name])) for name in functions}
 
 
-def per_call_costs() -> dict[str, tuple[float, float]]:
+def per_call_costs() -> tuple[dict[str, tuple[float, float]], str]:
     import numpy as np
 
     from planning.standing_reference import standing_reference  # noqa: F401 - the plant's usual stack
@@ -60,12 +66,23 @@ def per_call_costs() -> dict[str, tuple[float, float]]:
     for foot, force in (("left", 440.0), ("right", 445.0)):  # loaded soles, as when standing
         rotation = plant.data.oMf[robot.feet[foot].sole_frame_id].rotation
         truth.wrenches[foot] = np.concatenate([rotation @ [0.0, 0.0, force], np.zeros(3)])
-    costs = {"plant measure (truth)": _median_ms(lambda: plant.measure(0.0))}
+    cached = any(Path(__file__).resolve().parents[1].glob("sim/__pycache__/fused_sensing.*.nbi"))
+    start, start_cpu = time.perf_counter(), time.thread_time()
+    from sim.fused_sensing import FusedSensingChain
+
+    first = FusedSensingChain(robot, SENSING_PROFILES["noisy"], 1e-3, GRAVITY_VECTOR, 1.0)
+    first.reset(truth, plant.data)
+    first.sense(truth, plant.data)
+    startup = (f"fused kernel start-up in this fresh process (import numba, "
+               f"{'load the cached kernel' if cached else 'compile the kernel: no cache yet'}): "
+               f"{time.perf_counter() - start:.2f} s wall, {time.thread_time() - start_cpu:.2f} s CPU")
+    functions = {"plant measure (truth)": lambda: plant.measure(0.0)}
     for name in ("estimated", "noisy"):
-        chain = SensingChain(robot, SENSING_PROFILES[name], 1e-3, GRAVITY_VECTOR, 1.0)
-        chain.reset(truth, plant.data)
-        costs[f"sensing chain ({name})"] = _median_ms(lambda: chain.sense(truth, plant.data))
-    return costs
+        for label, chain_type in (("clear", SensingChain), ("fused", FusedSensingChain)):
+            chain = chain_type(robot, SENSING_PROFILES[name], 1e-3, GRAVITY_VECTOR, 1.0)
+            chain.reset(truth, plant.data)
+            functions[f"{label} chain ({name})"] = (lambda chain=chain: chain.sense(truth, plant.data))
+    return _median_ms(functions), startup
 
 
 def _one_run(sensing: str) -> dict:
@@ -83,12 +100,17 @@ def run_costs(sensing: str) -> dict:
 
 
 def main() -> None:
-    print(f"sensing and estimation per control period; load {os.getloadavg()[0]:.1f}")
-    costs = per_call_costs()
+    print(f"sensing and estimation per control period; load {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
+    costs, startup = per_call_costs()
     truth = costs["plant measure (truth)"]
     print(f"{'per call':<28} {'wall ms':>9} {'CPU ms':>9}  {'x measure (CPU)':>15}")
     for name, (wall, cpu) in costs.items():
         print(f"{name:<28} {wall:9.4f} {cpu:9.4f}  {cpu / truth[1]:15.2f}")
+    for name in ("estimated", "noisy"):
+        clear, fused = costs[f"clear chain ({name})"][1], costs[f"fused chain ({name})"][1]
+        print(f"fused / clear ({name}): {fused / clear:.3f} (CPU); goal 0.05 ms: "
+              f"{'met' if fused < 0.05 else 'not met'}")
+    print(startup)
     print(f"\nwalk20 / tsid-torque, {RUN_DURATION:.0f} s runs (child processes)")
     header = f"{'sensing':<10} {'status':<10} {'sensing ms':>10} {'python ms':>9} {'RTF':>5} {'RSS MiB':>7}"
     print(header)
@@ -104,6 +126,7 @@ def main() -> None:
         )
     print("sensing ms: the sensing chain's wall time per 1 ms period in the loop; python ms: the Python side "
           "besides the controller; RSS: peak resident memory of one run")
+    print(f"load at the end {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ forward kinematics need the kernel's results:
    weighted by the loads, the world wrenches ``R_sw [f; m]``, the CoPs
    ``p + R_sw (-m_y / f_z, m_x / f_z, 0)`` and the ZMP (``planning.zmp``'s formula), into
    one fresh array that the ``MeasuredState`` fields are views of;
-4. pinocchio: the base quaternion (``SE3ToXYZQUAT``).
+4. pinocchio: the base quaternion (``SE3ToXYZQUAT`` of one reused ``SE3``).
 
 The kernel compiles once per machine (numba's cache beside this file); a fresh process
 then loads it from the cache. Only ``estimate`` runs import this module.
@@ -51,16 +51,25 @@ OUTPUT_SIZE = 98
 
 @numba.njit(cache=True)
 def _sensors_and_filters(truth_q, truth_v, imu_jacobian, imu_rotation, left_rotation, right_rotation,
-                         left_wrench, right_wrench, position_noise, additive, b, a, state, memory, sample,
-                         filtered, configuration, velocity, rotation, increment, period, resolution, gravity,
-                         tilt_gain, gravity_norm, gate):
+                         left_wrench, right_wrench, position_noise, additive, filter_rows, workspace,
+                         configuration, velocity, rotation, constants):
     """Sensors, filters and the rotation increment of one period (see the module docstring, step 1).
 
-    ``memory``: previous encoder readings (n), previous IMU point velocity (3), 1 once they exist.
-    Writes ``sample`` (raw readings), ``filtered``, ``configuration[7:]`` (readings),
-    ``velocity[6:]`` (filtered joint velocities) and ``increment`` (rad).
+    ``filter_rows``: ``FilterBank.rows`` ([b; a; state]). ``workspace`` (``_Workspace``): previous
+    encoder readings (n), previous IMU point velocity (3), 1 once they exist, then ``sample`` (raw
+    readings), ``filtered`` and ``increment`` (rad), written. Also writes ``configuration[7:]``
+    (readings) and ``velocity[6:]`` (filtered joint velocities). ``constants``: ``_constants``.
     """
     n = configuration.shape[0] - 7
+    channels = n + 18
+    order = (filter_rows.shape[0] - 2) // 3
+    b, a, state = filter_rows[: order + 1], filter_rows[order + 1: 2 * order + 2], filter_rows[2 * order + 2:]
+    memory = workspace[: n + 4]
+    sample = workspace[n + 4: n + 4 + channels]
+    filtered = workspace[n + 4 + channels: n + 4 + 2 * channels]
+    increment = workspace[n + 4 + 2 * channels: n + 7 + 2 * channels]
+    period, resolution, gravity = constants[0], constants[1], constants[2:5]
+    tilt_gain, gravity_norm, gate = constants[5], constants[6], constants[7]
     started = memory[n + 3] == 1.0
     for i in range(n):  # encoders
         reading = truth_q[7 + i]
@@ -97,8 +106,7 @@ def _sensors_and_filters(truth_q, truth_v, imu_jacobian, imu_rotation, left_rota
     if additive.shape[0]:
         for c in range(sample.shape[0]):
             sample[c] += additive[c]
-    order = state.shape[0]
-    for c in range(sample.shape[0]):  # transposed direct form II, FilterBank.step_into's arithmetic
+    for c in range(channels):  # transposed direct form II, FilterBank.step_into's arithmetic
         x = sample[c]
         y = b[0, c] * x + state[0, c]
         for i in range(order - 1):
@@ -118,16 +126,24 @@ def _sensors_and_filters(truth_q, truth_v, imu_jacobian, imu_rotation, left_rota
 
 
 @numba.njit(cache=True)
-def _odometry_and_outputs(rotation, imu_in_base, relative_rate, left_in_base, right_in_base, left_velocity,
-                          right_velocity, filtered, configuration, odometry, base_rotation, period,
-                          load_threshold, zmp_height, min_normal_force):
+def _odometry_and_outputs(rotation, exponential, imu_in_base, relative_rate, left_in_base, right_in_base,
+                          left_velocity, right_velocity, workspace, configuration, odometry, base_rotation, constants):
     """Base pose and twist, world wrenches, CoPs and ZMP of one period (module docstring, step 3).
 
-    ``odometry``: base position (world), base linear velocity (base frame), the two anchors (world),
-    the two anchor flags; updated. Writes ``base_rotation``; returns the output array (``OUTPUT_SIZE``).
+    ``rotation`` (world <- IMU) becomes ``rotation exponential`` (in place). ``odometry``: base
+    position (world), base linear velocity (base frame), the two anchors (world), the two anchor
+    flags; updated. Writes ``base_rotation``; returns the output array (``OUTPUT_SIZE``).
     """
     n = configuration.shape[0] - 7
+    channels = n + 18
+    filtered = workspace[n + 4 + channels: n + 4 + 2 * channels]
+    period, load_threshold, zmp_height, min_normal_force = constants[0], constants[8], constants[9], constants[10]
     out = np.empty(98)
+    previous = rotation.copy()
+    for i in range(3):
+        for j in range(3):
+            rotation[i, j] = (previous[i, 0] * exponential[0, j] + previous[i, 1] * exponential[1, j]
+                              + previous[i, 2] * exponential[2, j])
     for i in range(3):
         for j in range(3):
             base_rotation[i, j] = (rotation[i, 0] * imu_in_base[j, 0] + rotation[i, 1] * imu_in_base[j, 1]
@@ -179,6 +195,7 @@ def _odometry_and_outputs(rotation, imu_in_base, relative_rate, left_in_base, ri
         out[7 + i] = configuration[7 + i]
         out[45 + i] = filtered[i]
     for i in range(3):
+        out[i] = odometry[i]
         out[39 + i] = odometry[3 + i]
     total_x = total_y = normal = moment_x = moment_y = 0.0
     for foot in range(2):
@@ -241,18 +258,27 @@ class FusedSensingChain:
             [(settings.joint_velocity_filter, n), (settings.imu_filter, 6), (settings.wrench_filter, 12)],
         )
         self.none = np.empty(0)  # "no noise row" for the kernel
-        self.memory = np.zeros(n + 4)  # previous readings, previous IMU point velocity, started flag
-        self.sample = np.empty(n + 18)  # raw readings [dq_m, w_m, f_m, left f, m, right f, m (sole frames)]
-        self.filtered = np.empty(n + 18)
-        self.increment = np.empty(3)
+        channels = n + 18
+        # previous readings, previous IMU point velocity, started flag | sample | filtered | increment
+        self.workspace = np.zeros(n + 7 + 2 * channels)
+        self.memory = self.workspace[: n + 4]
+        self.sample = self.workspace[n + 4: n + 4 + channels]  # raw [dq_m, w_m, f_m, left f, m, right f, m]
+        self.filtered = self.workspace[n + 4 + channels: n + 4 + 2 * channels]
+        self.increment = self.workspace[n + 4 + 2 * channels:]
         estimator = settings.estimator
-        self.tilt = (estimator.tilt_gain, estimator.gravity, estimator.tilt_gate * estimator.gravity)
         self.load_threshold = estimator.load_threshold
+        # the kernels' scalars: period, resolution, gravity (3), tilt gain, gravity norm, tilt gate (m/s^2),
+        # load threshold, ZMP plane height, minimum normal force
+        self.constants = np.array([self.period, settings.encoder.resolution, *self.gravity, estimator.tilt_gain,
+                                   estimator.gravity, estimator.tilt_gate * estimator.gravity,
+                                   estimator.load_threshold, self.zmp_plane_height, MIN_NORMAL_FORCE])
+        self.identity = np.eye(3)
         self.data = model.createData()
         self.base_configuration = pin.neutral(model)  # base at the origin, joints from the encoders
         self.base_velocity = np.zeros(model.nv)  # base at rest, joint velocities from the encoders
         self.rotation = np.eye(3)  # world <- IMU
         self.base_rotation = np.eye(3)  # world <- base
+        self.base_placement = pin.SE3.Identity()  # its rotation, for pinocchio's quaternion
         self.odometry = np.zeros(14)  # base position, velocity (base frame), anchors, anchor flags
         self.zero = np.zeros(3)
         self.steps = 0
@@ -273,7 +299,7 @@ class FusedSensingChain:
             initial[n + 9 + 6 * index: n + 12 + 6 * index] = sole.T.dot(wrench[3:])
         self.filters.reset(initial)
         pin.framesForwardKinematics(model, self.data, truth.q)
-        self.rotation = self.data.oMf[self.imu_frame].rotation.copy()
+        self.rotation = np.array(self.data.oMf[self.imu_frame].rotation)  # C order, updated in place
         self.odometry[:] = 0.0
         self.odometry[:3] = truth.q[:3]
         self.odometry[3:6] = truth.v[:3]
@@ -283,7 +309,6 @@ class FusedSensingChain:
         """The controller's view of this instant (``data``: the plant's, joint Jacobians at the true q)."""
         model, own, n = self.model, self.data, self.n
         position_noise, additive = self.noise.advance()
-        filters, filtered, tilt = self.filters, self.filtered, self.tilt
         _sensors_and_filters(
             truth.q, truth.v,
             pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED),
@@ -292,30 +317,32 @@ class FusedSensingChain:
             pin.updateFramePlacement(model, data, self.right_frame).rotation,
             truth.wrenches["left"], truth.wrenches["right"],
             self.none if position_noise is None else position_noise, self.none if additive is None else additive,
-            filters.b, filters.a, filters.state, self.memory, self.sample, filtered,
-            self.base_configuration, self.base_velocity, self.rotation, self.increment,
-            self.period, self.noise.encoder.resolution, self.gravity, tilt[0], tilt[1], tilt[2],
+            self.filters.rows, self.workspace, self.base_configuration, self.base_velocity, self.rotation,
+            self.constants,
         )
-        self.rotation = self.rotation.dot(pin.exp3(self.increment))
+        exponential = pin.exp3(self.increment)
         self.steps += 1
         if self.steps % 1000 == 0:  # keep R orthonormal against round-off
-            self.rotation = pin.Quaternion(self.rotation).normalized().matrix()
+            self.rotation[:] = pin.Quaternion(self.rotation.dot(exponential)).normalized().matrix()
+            exponential = self.identity
         pin.forwardKinematics(model, own, self.base_configuration, self.base_velocity)
-        threshold = self.load_threshold
+        filtered, threshold = self.filtered, self.load_threshold
         left_velocity = (pin.getFrameVelocity(model, own, self.left_frame, pin.LOCAL_WORLD_ALIGNED).linear
                          if filtered.item(n + 8) > threshold else self.zero)
         right_velocity = (pin.getFrameVelocity(model, own, self.right_frame, pin.LOCAL_WORLD_ALIGNED).linear
                           if filtered.item(n + 14) > threshold else self.zero)
         out = _odometry_and_outputs(
-            self.rotation,
+            self.rotation, exponential,
             pin.updateFramePlacement(model, own, self.imu_frame).rotation,
             pin.getFrameVelocity(model, own, self.imu_frame, pin.LOCAL).angular,
             pin.updateFramePlacement(model, own, self.left_frame).homogeneous,
             pin.updateFramePlacement(model, own, self.right_frame).homogeneous,
-            left_velocity, right_velocity, filtered, self.base_configuration, self.odometry, self.base_rotation,
-            self.period, threshold, self.zmp_plane_height, MIN_NORMAL_FORCE,
+            left_velocity, right_velocity, self.workspace, self.base_configuration, self.odometry,
+            self.base_rotation, self.constants,
         )
-        out[:7] = pin.SE3ToXYZQUAT(pin.SE3(self.base_rotation, self.odometry[:3]))
+        base = self.base_placement
+        base.rotation = self.base_rotation  # a setter: ~3x cheaper than building an SE3 every period
+        out[3:7] = pin.SE3ToXYZQUAT(base)[3:]
         contact = self.contact_threshold
         return MeasuredState(
             time=truth.time,

@@ -90,8 +90,8 @@ class FilterBank:
         self.size = sum(count for _, count in groups)
         order = max(settings.order if settings.enabled else 1 for settings, _ in groups)
         self.order = order
-        self.b = np.zeros((order + 1, self.size))
-        self.a = np.zeros((order + 1, self.size))
+        self.rows = np.zeros((3 * order + 2, self.size))  # [b; a; state], one array for a compiled caller
+        self.b, self.a, self.state = self.rows[: order + 1], self.rows[order + 1: 2 * order + 2], self.rows[2 * order + 2:]
         self.zi = np.zeros((order, self.size))  # steady state of a unit constant input, per channel
         start = 0
         for settings, count in groups:
@@ -104,7 +104,6 @@ class FilterBank:
             else:
                 self.b[0, columns] = self.a[0, columns] = 1.0
             start += count
-        self.state = np.zeros((order, self.size))
         self._scratch = np.empty(self.size)
 
     def reset(self, initial: np.ndarray) -> None:
