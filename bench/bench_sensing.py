@@ -12,9 +12,10 @@ CPU ratio to ``measure``. Issue #13's goal: under 0.05 ms a period. Also the fus
 kernel's start-up in this fresh process (import numba, load or compile the kernel).
 
 Part 2 (child processes): a 2 s walk20 run of TSID torque with ``ideal`` and
-with ``estimated`` sensing: the sensing chain's wall ms per period measured in
-the loop (``sensing_wall_time``), the Python side per period and the peak
-resident memory (MiB) of each run.
+with ``estimated`` sensing: the sensing chain's wall and thread CPU ms per period
+measured in the loop (``sensing_wall_time``, ``sensing_cpu_time``: the first period
+loads the kernel, ~0.2 s, 0.1 ms of a 2 s run's mean), the Python side per period and
+the peak resident memory (MiB) of each run.
 """
 
 from __future__ import annotations
@@ -112,7 +113,8 @@ def main() -> None:
               f"{'met' if fused < 0.05 else 'not met'}")
     print(startup)
     print(f"\nwalk20 / tsid-torque, {RUN_DURATION:.0f} s runs (child processes)")
-    header = f"{'sensing':<10} {'status':<10} {'sensing ms':>10} {'python ms':>9} {'RTF':>5} {'RSS MiB':>7}"
+    header = (f"{'sensing':<10} {'status':<10} {'sensing ms':>10} {'sensing CPU':>11} {'python ms':>9} {'RTF':>5} "
+              f"{'RSS MiB':>7}")
     print(header)
     print("-" * len(header))
     for sensing in ("ideal", "estimated"):
@@ -120,12 +122,14 @@ def main() -> None:
         periods = max(m["simulated_time"] / m["control_period"], 1.0)
         print(
             f"{sensing:<10} {m['status']:<10} {1e3 * m.get('sensing_wall_time', 0.0) / periods:10.4f} "
+            f"{1e3 * m.get('sensing_cpu_time', 0.0) / periods:11.4f} "
             f"{1e3 * (m['python_wall_time'] - m['controller_wall_time']) / periods:9.4f} "
             f"{m['real_time_factor']:5.2f} {m['peak_rss_mib']:7.0f}",
             flush=True,
         )
-    print("sensing ms: the sensing chain's wall time per 1 ms period in the loop; python ms: the Python side "
-          "besides the controller; RSS: peak resident memory of one run")
+    print("sensing ms / CPU: the sensing chain's wall / thread CPU time per 1 ms period in the loop (mean, with "
+          "the kernel's load); python ms: the Python side besides the controller; RSS: peak resident memory of "
+          "one run")
     print(f"load at the end {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
 

@@ -138,6 +138,7 @@ class _ClosedLoop:
         self.latency = sensing.latency
         self.pending: deque[Command] = deque()  # commands not yet acting (latency)
         self.sensing_time = 0.0
+        self.sensing_cpu_time = 0.0  # thread CPU: what a dedicated core would take
 
     def end(self, status: str, time: float, message: str) -> bool:
         self.status, self.event_time, self.message = status, round(float(time), 9), message
@@ -162,9 +163,10 @@ class _ClosedLoop:
             return False
         index = min(row, self.reference.sample_count - 1)
         if self.sensing is not None:
-            sensing_start = clock.perf_counter()
+            sensing_start, sensing_cpu_start = clock.perf_counter(), clock.thread_time()
             sensed = self.sensing.sense(state, plant.data)
             self.sensing_time += clock.perf_counter() - sensing_start
+            self.sensing_cpu_time += clock.thread_time() - sensing_cpu_start
             self.log_estimate(row, sensed)
         else:
             sensed = state
@@ -370,6 +372,7 @@ class _ClosedLoop:
             "sensing_profile": profile_name(self.settings.sensing),
             "sensing": _jsonable(asdict(self.settings.sensing)),
             "sensing_wall_time": self.sensing_time,  # sensors, filters and estimator (part of python_wall_time)
+            "sensing_cpu_time": self.sensing_cpu_time,  # the same, thread CPU time (s)
             # what a controller reports of its own numerics (e.g. QPs solved with relaxed bounds)
             "controller_diagnostics": _jsonable(self.controller.diagnostics()),
         }

@@ -23,8 +23,9 @@ forward kinematics need the kernel's results:
    one fresh array that the ``MeasuredState`` fields are views of;
 4. pinocchio: the base quaternion (``SE3ToXYZQUAT`` of one reused ``SE3``).
 
-The kernel compiles once per machine (numba's cache beside this file); a fresh process
-then loads it from the cache. Only ``estimate`` runs import this module.
+The kernel compiles once per machine (numba's cache beside this file, ~3 s); a fresh
+process loads it from the cache (~0.2 s, with numba's import another ~0.2 s), in
+``reset``, before the first period. Only ``estimate`` runs import this module.
 """
 
 from __future__ import annotations
@@ -304,6 +305,31 @@ class FusedSensingChain:
         self.odometry[:3] = truth.q[:3]
         self.odometry[3:6] = truth.v[:3]
         self.steps = 0
+        self._load_kernels(truth, data)
+
+    def _load_kernels(self, truth: MeasuredState, data: pin.Data) -> None:
+        """Compile or load both kernels now, for this run's argument types, on copies of the chain's state."""
+        model, own = self.model, self.data
+        configuration, velocity = self.base_configuration.copy(), self.base_velocity.copy()
+        workspace = self.workspace.copy()
+        _sensors_and_filters(
+            truth.q, truth.v, pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED),
+            pin.updateFramePlacement(model, data, self.imu_frame).rotation,
+            pin.updateFramePlacement(model, data, self.left_frame).rotation,
+            pin.updateFramePlacement(model, data, self.right_frame).rotation,
+            truth.wrenches["left"], truth.wrenches["right"], self.none, self.none, self.filters.rows.copy(),
+            workspace, configuration, velocity, self.rotation.copy(), self.constants,
+        )
+        pin.forwardKinematics(model, own, configuration, velocity)
+        _odometry_and_outputs(
+            self.rotation.copy(), pin.exp3(self.zero),
+            pin.updateFramePlacement(model, own, self.imu_frame).rotation,
+            pin.getFrameVelocity(model, own, self.imu_frame, pin.LOCAL).angular,
+            pin.updateFramePlacement(model, own, self.left_frame).homogeneous,
+            pin.updateFramePlacement(model, own, self.right_frame).homogeneous,
+            pin.getFrameVelocity(model, own, self.left_frame, pin.LOCAL_WORLD_ALIGNED).linear, self.zero,
+            workspace, configuration, self.odometry.copy(), self.base_rotation.copy(), self.constants,
+        )
 
     def sense(self, truth: MeasuredState, data: pin.Data) -> MeasuredState:
         """The controller's view of this instant (``data``: the plant's, joint Jacobians at the true q)."""
