@@ -13,9 +13,9 @@ kernel's start-up in this fresh process (import numba, load or compile the kerne
 
 Part 2 (child processes): a 2 s walk20 run of TSID torque with ``ideal`` and
 with ``estimated`` sensing: the sensing chain's wall and thread CPU ms per period
-measured in the loop (``sensing_wall_time``, ``sensing_cpu_time``: the first period
-loads the kernel, ~0.2 s, 0.1 ms of a 2 s run's mean), the Python side per period and
-the peak resident memory (MiB) of each run.
+measured in the loop (``sensing_wall_time``, ``sensing_cpu_time``; means over the run,
+cold caches between periods), the Python side per period and the peak resident memory
+(MiB) of each run.
 """
 
 from __future__ import annotations
@@ -127,8 +127,8 @@ def main() -> None:
             f"{m['real_time_factor']:5.2f} {m['peak_rss_mib']:7.0f}",
             flush=True,
         )
-    print("sensing ms / CPU: the sensing chain's wall / thread CPU time per 1 ms period in the loop (mean, with "
-          "the kernel's load); python ms: the Python side besides the controller; RSS: peak resident memory of "
+    print("sensing ms / CPU: the sensing chain's wall / thread CPU time per 1 ms period in the loop (mean); "
+          "python ms: the Python side besides the controller; RSS: peak resident memory of "
           "one run")
     print(f"load at the end {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
