@@ -10,6 +10,17 @@ The measured ZMP and DCM first pass a first-order low-pass filter
 make the measured ZMP jump from heel to toe within a millisecond, and TALOS's
 stabiliser filters its force and base signals likewise (the paper's discussion).
 A NaN ZMP (no load) keeps the last filtered value.
+
+Support-relative feedback (``StabilizerGains.support_relative``, for a controller that reads
+an estimated state): the measured DCM and ZMP are shifted by the load-weighted offset
+of the loaded soles' measured positions from their planned ones,
+
+    o = sum_i w_i (p_i - p_i,ref) / sum_i w_i,   w_i = max(f_i . n_i, 0) on planned stance feet,
+    xi <- xi - o,   z <- z - o        (x, y only; o held while no planned stance foot is loaded)
+
+so the stabiliser compares the DCM with the plan in the frame of the feet. A leg-odometry
+drift e moves the estimated DCM, ZMP and soles alike by e and cancels in ``xi - o``;
+what remains is the true DCM less the soles' landing error.
 """
 
 from __future__ import annotations
@@ -39,6 +50,8 @@ class StabilizedReference:
 
 class Stabilizer:
     def __init__(self, gains: StabilizerGains, omega: float, period: float, sole: SoleRectangle | None = None):
+        self.support_relative = gains.support_relative
+        self.support_offset = np.zeros(3)  # m, o above (zero unless support_relative)
         self.dcm_controller = DCMController(gains, omega, period)
         self.foot_damping = (
             FootDamping(FootDampingGains(admittance=gains.foot_damping), sole, period)
@@ -75,10 +88,27 @@ class Stabilizer:
         require_finite_state(time_now, state)
         sample = reader.sample(reference_index)
         _, _, dcm = centroid.evaluate(state.q, state.v, self.dcm_controller.omega)
-        com = self.step(sample, dcm, state.zmp)
+        zmp = state.zmp
+        if self.support_relative:
+            self._update_support_offset(sample, centroid.sole_positions(), state.wrenches)
+            dcm, zmp = dcm - self.support_offset, np.asarray(zmp, dtype=float) - self.support_offset
+        com = self.step(sample, dcm, zmp)
         soles = self.sole_placements(sample, state.wrenches)
         rates = None if soles is None else self.foot_damping.angular_velocities
         return StabilizedReference(sample, com, soles, rates)
+
+    def _update_support_offset(self, sample: ReferenceSample, soles: dict, wrenches: dict) -> None:
+        """o of the module docstring from the measured soles (foot -> (position, rotation)) and wrenches."""
+        weighted, total = np.zeros(3), 0.0
+        for foot, (position, rotation) in soles.items():
+            reference = sample.feet[foot]
+            load = float(rotation[:, 2] @ np.asarray(wrenches[foot][:3], dtype=float))
+            if reference.in_contact and load > 0.0:
+                weighted += load * (position - reference.placement.translation)
+                total += load
+        if total > 0.0:
+            self.support_offset = weighted / total
+            self.support_offset[2] = 0.0
 
     def sole_placements(self, sample: ReferenceSample, wrenches: dict[str, np.ndarray]) -> dict | None:
         """The planned soles turned by the foot damping (after ``step``), or None without foot damping."""
