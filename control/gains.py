@@ -26,12 +26,15 @@ HEAD_POSTURE_KP = (100.0, 100.0)
 ROUGH_TERRAIN = ("platforms", "stairs")
 # The paper ran no table on walk20_fast; the IK needs the stairs column there (docs/decisions.md, 13 December).
 IK_STAIRS_COLUMN = ROUGH_TERRAIN + ("walk20_fast",)
-# Retuned for an IK that reads the sensing chain (issue 13, sim.sensing "estimated" / "noisy"): on platforms and
-# stairs, Table I's 20 cm column (K_p,adm 15, K_p,dcm 8) in place of the stairs column (45, 25). Through the
-# chain's 20 Hz Butterworth (11 ms of delay), the stabiliser's own 20 Hz low-pass and one period of latency, the
-# stairs column rocks the robot on its sole edges: with "estimated" sensing it falls on platforms and on stairs at
-# 3.9 s; with the 20 cm column platforms completes, and stairs gets to 7.2 s (first 2.3 s: ZMP error avg x / y
-# 5 / 6 mm against 35 / 58). walk20_fast keeps the stairs column (it completes with it under "estimated").
+# Retuned for an IK that reads the sensing chain (issue 13, sim.sensing "estimated" / "noisy"), two changes:
+# - no second low-pass in the stabiliser (measurement_cutoff 0): the chain already filters the wrenches and joint
+#   rates at 20 Hz (2nd-order Butterworth, 11 ms of group delay); the stabiliser's own 20 Hz first-order filter
+#   (8 ms more) stands for those filters when the controller reads the truth. With both, the stairs column rocks
+#   the robot on its sole edges from t = 0.5 s (ZMP error 121 mm in double support) and it falls on platforms and
+#   stairs at 3.7-3.9 s; the 20 cm column falls on stairs at 7.2-7.6 s.
+# - on platforms and stairs, Table I's 20 cm column (K_p,adm 15, K_p,dcm 8) in place of the stairs column (45, 25):
+#   through the chain's delay the stairs column still falls on stairs (4.1 s) without the second low-pass.
+# walk20_fast keeps the stairs column. Measured runs: docs/sensing.md ("what needs retuned gains").
 IK_SENSED_20CM_COLUMN = ROUGH_TERRAIN
 
 
@@ -51,6 +54,7 @@ class StabilizerGains:
     integral_leak_rate: float = 0.2  # 1/s, leaky integrator of the DCM error (TALOS)
     measurement_cutoff: float = 20.0  # Hz, first-order low-pass on the measured ZMP and DCM
     foot_damping: float = 0.005  # rad / (N m s), ankle admittance of control.foot_damping (not in Table I)
+    support_relative: bool = False  # DCM and ZMP fed back in the frame of the loaded soles (control.stabilizer)
 
 
 @dataclass(frozen=True)
@@ -65,9 +69,12 @@ class IKGains:
 
     def for_scenario(self, scenario: str, estimated_state: bool = False) -> "IKGains":
         """Table I's column for ``scenario``; ``estimated_state``: retuned for the sensing chain (see above)."""
+        gains = self
+        if estimated_state:
+            gains = replace(gains, stabilizer=replace(gains.stabilizer, measurement_cutoff=0.0))
         if scenario in IK_STAIRS_COLUMN and not (estimated_state and scenario in IK_SENSED_20CM_COLUMN):
-            return replace(self, stabilizer=replace(self.stabilizer, admittance=45.0, dcm_proportional=25.0))
-        return self
+            return replace(gains, stabilizer=replace(gains.stabilizer, admittance=45.0, dcm_proportional=25.0))
+        return gains
 
 
 @dataclass(frozen=True)

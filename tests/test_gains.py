@@ -5,6 +5,7 @@ literals again could not fail for a wrong transcription, so none does.)
 """
 
 import dataclasses
+from dataclasses import replace
 
 import numpy as np
 
@@ -43,11 +44,16 @@ def test_posture_gains_follow_the_joint_order():
     np.testing.assert_allclose(tsid_position_gains().posture_damping, 2 * np.sqrt(gains))
 
 
-def test_the_ik_reading_the_sensing_chain_keeps_the_20cm_stabiliser_on_rough_terrain():
+def test_the_ik_reading_the_sensing_chain_drops_the_second_low_pass_and_keeps_the_20cm_column_on_rough_terrain():
+    unfiltered = replace(IKGains().stabilizer, measurement_cutoff=0.0)
     for scenario in ("stairs", "platforms", "walk20"):
-        assert IKGains().for_scenario(scenario, estimated_state=True).stabilizer == IKGains().stabilizer
-    assert IKGains().for_scenario("walk20_fast", estimated_state=True) == IKGains().for_scenario("walk20_fast")
-    assert IKGains().for_scenario("stairs").stabilizer.admittance == 45  # Table I, ideal sensing
+        assert IKGains().for_scenario(scenario, estimated_state=True).stabilizer == unfiltered
+    fast = IKGains().for_scenario("walk20_fast")
+    assert IKGains().for_scenario("walk20_fast", estimated_state=True).stabilizer == replace(
+        fast.stabilizer, measurement_cutoff=0.0
+    )
+    assert fast.stabilizer.admittance == 45 and fast.stabilizer.measurement_cutoff == 20.0  # truth: Table I + 20 Hz
+    assert IKGains().for_scenario("stairs").stabilizer.admittance == 45
 
 
 def test_the_registry_hands_the_retuned_ik_gains_to_a_controller_reading_the_chain():
@@ -56,5 +62,6 @@ def test_the_registry_hands_the_retuned_ik_gains_to_a_controller_reading_the_cha
     robot = load_talos()
     sensed = make_controller("ik", robot, scenario="stairs", estimated_state=True)
     truth = make_controller("ik", robot, scenario="stairs")
-    assert sensed.gains.stabilizer == IKGains().stabilizer and truth.gains.stabilizer.admittance == 45
+    assert sensed.gains.stabilizer == replace(IKGains().stabilizer, measurement_cutoff=0.0)
+    assert truth.gains.stabilizer.admittance == 45
     assert make_controller("tsid-torque", robot, scenario="stairs", estimated_state=True).gains.com == tsid_torque_gains("stairs").com
