@@ -1,10 +1,11 @@
 """Envelope throughput: runs per minute of the same limit searches on 1 and on 2 Dask workers.
 
-Four searches (TSID torque, a 0.25 s push in the four horizontal directions during the
-single support of a one-step walk, 4.4 s simulated; range 0-2000 N, tolerance 2000 N:
-2 runs each, the 2000 N push falls within ~1 s) from an empty run cache, the plan made
-before the clock starts. The machine's load average is printed beside each figure: on a
-shared machine the ratio is what the other processes leave, not the code's scaling.
+Eight searches (TSID torque, a 0.25 s push of 0-50 N in eight horizontal directions during
+the single support of a one-step walk, 4.4 s simulated; tolerance 50 N: the 50 N hard end
+succeeds, so each search is one full-length run) from an empty run cache, the plan made
+before the clock starts: eight runs of equal cost, which two workers can split evenly. The
+machine's load average is printed beside each figure: on a shared machine the ratio is what
+the other processes leave, not the code's scaling.
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from pipelines.envelope_axes import Axis, PushSetting, RunCase, push_case
 from planning import scenario_families as families
 
 WORKER_COUNTS = (1, 2)
+PUSH_RANGE = 50.0  # N: every direction's hard end succeeds (one run per search)
+DIRECTIONS = tuple(45.0 * k for k in range(8))  # deg
 
 
 def _axes() -> list[Axis]:
@@ -29,9 +32,9 @@ def _axes() -> list[Axis]:
         def case(value: float) -> RunCase:
             return push_case(PushSetting(value, direction_deg=direction, duration=0.25, phase=0.5, step=1), walk)
 
-        return Axis(f"push_{direction:.0f}", "push", "N", 0.0, 2000.0, 2000.0, 2000.0, None, "-", case)
+        return Axis(f"push_{direction:.0f}", "push", "N", 0.0, PUSH_RANGE, PUSH_RANGE, PUSH_RANGE, None, "-", case)
 
-    return [axis(d) for d in (0.0, 90.0, 180.0, 270.0)]
+    return [axis(d) for d in DIRECTIONS]
 
 
 def measure(workers: int, plans: Path) -> tuple[int, float, tuple[float, float, float]]:
