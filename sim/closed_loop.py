@@ -150,6 +150,8 @@ class _ClosedLoop:
         if not (np.isfinite(state.q).all() and np.isfinite(state.v).all()):
             return self.end("integrator_failed", time, f"t = {time:.3f} s: non-finite state")
         self.log_plant(row, state)
+        if plant.deflection.size:  # hip flexibility: the springs' deflection (rad), only then (default logs unchanged)
+            self.recorder.put(row, "hip_deflection", plant.deflection)
         self.recorder.rows = row + 1
         fall = self.fall.check(plant.data)  # the joint placements the sensing just computed at q
         if fall is not None:
@@ -160,13 +162,14 @@ class _ClosedLoop:
             self.python_time += clock.perf_counter() - start
             return False
         index = min(row, self.reference.sample_count - 1)
+        encoders = plant.encoder_view(state)  # the state itself unless a joint is flexible (drive side)
         if self.sensing is not None:
             sensing_start = clock.perf_counter()
-            sensed = self.sensing.sense(state, plant.data)
+            sensed = self.sensing.sense(state, plant.data, None if encoders is state else encoders.q[7:])
             self.sensing_time += clock.perf_counter() - sensing_start
             self.log_estimate(row, sensed)
         else:
-            sensed = state
+            sensed = encoders
         controller_start = clock.perf_counter()
         try:
             command = self.controller.step(time, sensed, index)

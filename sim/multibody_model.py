@@ -14,6 +14,12 @@ rotation), which is exactly pinocchio's ``oMi = oMparent * jointPlacement *
 jointMotion(q_i)``. Masses, COMs (joint frame) and rotational inertias about
 the COM (joint frame) are pinocchio's ``model.inertias``. The tree has no rotor
 inertia, hence the robot description sets pinocchio's armature to zero.
+
+With flexible joints (``sim.hip_flexibility``) each of them becomes two links: a massless one
+with pinocchio's placement and axis (the drive's coordinate q_m), then a passive one about the
+same axis at the same place (identity placement, the deflection delta) carrying the body; the
+joint's children hang on the passive link. Links after it shift by one per inserted link
+(``TreeParameters.joint_links``; the coordinate maps: ``sim.hip_flexibility.FlexibleCoordinates``).
 """
 
 from __future__ import annotations
@@ -60,18 +66,24 @@ class TreeParameters:
     masses: np.ndarray
     coms: list[np.ndarray]
     inertias: list[np.ndarray]  # about the COM, link frame
+    joint_links: tuple[int, ...] = ()  # link carrying each pinocchio joint's body (index = joint id); () = rigid
 
     @property
     def size(self) -> int:
         return len(self.joint_types)
 
     def link_of_joint(self, pinocchio_joint_id: int) -> int:
-        """Exudyn link index of a pinocchio joint (1 = root -> the waist link)."""
+        """Exudyn link index of a pinocchio joint's body (1 = root -> the waist link)."""
+        if self.joint_links:
+            return self.joint_links[pinocchio_joint_id]
         return BASE_LINK if pinocchio_joint_id == 1 else 6 + pinocchio_joint_id - 2
 
 
-def tree_parameters(model: pin.Model) -> TreeParameters:
-    """Translate pinocchio's free-flyer model into the Exudyn tree arrays."""
+def tree_parameters(model: pin.Model, flexible_joints: tuple[int, ...] = ()) -> TreeParameters:
+    """Translate pinocchio's free-flyer model into the Exudyn tree arrays.
+
+    ``flexible_joints``: pinocchio joint ids that get a passive coaxial link after their own (module docstring).
+    """
     if model.joints[1].shortname() != "JointModelFreeFlyer":
         raise MultibodyModelError("the first pinocchio joint must be the free flyer")
     joint_types = list(VIRTUAL_BASE_JOINTS)
@@ -85,16 +97,25 @@ def tree_parameters(model: pin.Model) -> TreeParameters:
     masses.append(base.mass)
     coms.append(np.array(base.lever))
     inertias.append(np.array(base.inertia))
+    links = [-1, BASE_LINK]  # per pinocchio joint id: the link carrying its body
     for joint_id in range(2, model.njoints):
         kind = model.joints[joint_id].shortname()
         if kind not in PINOCCHIO_AXES:
             raise MultibodyModelError(f"joint {model.names[joint_id]!r} has unsupported type {kind}")
         joint_types.append(PINOCCHIO_AXES[kind])
-        parent = model.parents[joint_id]
-        parents.append(BASE_LINK if parent == 1 else 6 + parent - 2)
+        parents.append(links[model.parents[joint_id]])
         placement = model.jointPlacements[joint_id]
         rotations.append(np.array(placement.rotation))
         offsets.append(np.array(placement.translation))
+        if joint_id in flexible_joints:  # the drive's massless link, then the passive one about the same axis
+            masses.append(0.0)
+            coms.append(np.zeros(3))
+            inertias.append(np.zeros((3, 3)))
+            joint_types.append(PINOCCHIO_AXES[kind])
+            parents.append(len(parents) - 1)
+            rotations.append(np.eye(3))
+            offsets.append(np.zeros(3))
+        links.append(len(parents) - 1)
         inertia = model.inertias[joint_id]
         masses.append(inertia.mass)
         coms.append(np.array(inertia.lever))
@@ -107,6 +128,7 @@ def tree_parameters(model: pin.Model) -> TreeParameters:
         masses=np.array(masses),
         coms=coms,
         inertias=inertias,
+        joint_links=tuple(links) if flexible_joints else (),
     )
 
 
@@ -141,13 +163,16 @@ def add_talos_tree(
     gravity: np.ndarray = GRAVITY_VECTOR,
     payload_mass: float = 0.0,
     payload_position: np.ndarray = np.zeros(3),
+    flexible_joints: tuple[int, ...] = (),
 ) -> TalosTree:
     """Add the tree with initial Exudyn coordinates and rates (38,) to ``mbs``.
 
     A ``payload_mass`` > 0 (kg) is a point mass at ``payload_position`` (m, torso_2 joint frame)
     added to that link's inertia (the plant's only: the controllers' model stays the URDF's).
+    ``flexible_joints`` (pinocchio joint ids) get a passive coaxial link each; the coordinates are then
+    38 + n (``sim.hip_flexibility.FlexibleCoordinates``).
     """
-    parameters = tree_parameters(robot.model)
+    parameters = tree_parameters(robot.model, tuple(flexible_joints))
     if payload_mass > 0.0:
         parameters = with_payload(parameters, robot.model, payload_mass, payload_position)
     size = parameters.size

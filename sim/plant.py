@@ -20,6 +20,10 @@ Sensing at a control instant ``t``:
   ``f_c[leg] = J_foot[:, leg]^T w_foot``, a 6 x 6 system, regular while the
   knee is bent (it always is on TALOS). Joint coordinates are the same in
   Exudyn and pinocchio, so no chain rule is needed;
+- with hip flexibility (``sim.hip_flexibility``) the tree has 38 + 2 coordinates:
+  q, v are the truth (hip roll = drive side + deflection), the contact's generalized
+  force at the deflection equals the drive side's (coaxial), and the encoders
+  (``encoder_view``), the servo and the friction see the drive side;
 - centres of pressure and ZMP from ``planning.zmp``; contact flags from the
   sole-normal force.
 """
@@ -42,6 +46,7 @@ from robot.talos import FOOT_NAMES, RobotDescription
 from sim.actuation import ServoGains, saturate
 from sim.coordinate_map import exudyn_to_pinocchio, pinocchio_to_exudyn
 from sim.exudyn_module import exu
+from sim.hip_flexibility import FlexibleCoordinates, HipFlexibility
 from sim.joint_friction import JointFriction, linearised_friction
 from sim.joint_servo import DiscretePID, PIDGains
 from sim.multibody_model import BASE_LINK, add_talos_tree
@@ -83,6 +88,7 @@ class PlantSettings:
     rotor: RotorInertia = field(default_factory=RotorInertia)
     friction: JointFriction = field(default_factory=JointFriction)
     torque_loop: TorqueLoop = field(default_factory=TorqueLoop)
+    hip_flexibility: HipFlexibility = field(default_factory=HipFlexibility)  # needs rotor inertia on the joint
     # An unmodelled payload (kg) on the torso: a point mass the controllers' model does not have,
     # at ``payload_position`` (m) in the frame of the torso_2 joint (0.25 m above it: a load on the shoulders).
     payload_mass: float = 0.0
@@ -100,6 +106,13 @@ class PlantSettings:
         require_number(self, "payload_mass", 0.0, 100.0)
         if len(self.payload_position) != 3 or not all(np.isfinite(self.payload_position)):
             raise SettingError(f"PlantSettings.payload_position: must be 3 finite numbers (m), got {self.payload_position!r}")
+        if self.hip_flexibility.enabled and not (
+            self.rotor.enabled and (self.rotor.uniform_armature is None or self.rotor.uniform_armature > 0.0)
+        ):
+            raise SettingError(
+                "PlantSettings.hip_flexibility: needs rotor inertia on the flexible joint (rotor.enabled with a "
+                "positive armature): behind a massless drive link the mass matrix is singular"
+            )
         if self.servo_model not in SERVO_MODELS:
             raise SettingError(f"PlantSettings.servo_model: must be one of {SERVO_MODELS}, got {self.servo_model!r}")
         ratio = self.control_period / self.integrator_step
@@ -153,14 +166,29 @@ class TalosPlant:
         self.system_container = exu.SystemContainer()
         self.mbs = self.system_container.AddSystem()
         x, x_dot = pinocchio_to_exudyn(q, v)
+        flexibility = settings.hip_flexibility
+        flexible_joints = (
+            tuple(robot.model.getJointId(name) for name in flexibility.joint_names()) if flexibility.enabled else ()
+        )
+        # None: the rigid tree, whose coordinates are pinocchio's (38); else 38 + 2 with the deflections
+        self._flexible = (
+            FlexibleCoordinates.build(robot.nv, tuple(robot.model.joints[j].idx_v for j in flexible_joints))
+            if flexible_joints else None
+        )
+        if self._flexible is not None:
+            x, x_dot = self._flexible.from_rigid(x, x_dot)  # springs at rest at t = 0
         self.tree = add_talos_tree(
             self.mbs, robot, x, x_dot, gravity=np.asarray(settings.gravity),
             payload_mass=float(settings.payload_mass), payload_position=np.asarray(settings.payload_position, dtype=float),
+            flexible_joints=flexible_joints,
         )
         self.contact = add_terrain_contact(self.mbs, robot, self.tree, surfaces, settings.contact)
         self.armature = settings.rotor.armature(robot)
         if settings.rotor.enabled:
-            add_rotor_inertia(self.mbs, self.tree.node_index, self.armature)
+            add_rotor_inertia(
+                self.mbs, self.tree.node_index, self.armature,
+                None if self._flexible is None else self._flexible.rigid[robot.actuated_v],
+            )
         self.mbs.Assemble()
         # Position mode through the discrete PID, torque mode through the torque loop, friction: the
         # general actuation path (_apply_models); otherwise the ideal one of the first campaigns.
@@ -177,7 +205,18 @@ class TalosPlant:
         self._friction = settings.friction.coefficients(robot) if settings.friction.enabled else None
         self._ideal_actuation = self._pid is None and self._torque_loop is None and self._friction is None
         self._size = self.tree.parameters.size
-        self._joints = robot.actuated_v  # the joints' Exudyn coordinates: as in v, after the base's six
+        # the joints' Exudyn coordinates (the drive side of a flexible joint): as in v, after the base's six
+        self._joints = robot.actuated_v if self._flexible is None else self._flexible.rigid[robot.actuated_v]
+        # the springs' stiffness and damping on the deflection coordinates of the tree's joint PD
+        self._passive_stiffness = np.zeros(self._size)
+        self._passive_damping = np.zeros(self._size)
+        self.deflection = np.zeros(0)  # rad, per flexible joint at the last measurement (left, right)
+        self.deflection_rate = np.zeros(0)  # rad/s
+        if self._flexible is not None:
+            self._passive_stiffness[self._flexible.deflection] = flexibility.stiffness
+            self._passive_damping[self._flexible.deflection] = flexibility.damping
+            self.deflection = np.zeros(len(flexible_joints))
+            self.deflection_rate = np.zeros(len(flexible_joints))
         self._gains_pattern: np.ndarray | None = None
         self._gains_full = False  # position mode with every servo at its own gains
         self._joint_force = np.zeros(self._size)
@@ -245,10 +284,14 @@ class TalosPlant:
         and the two sole frames' placements (the other frames are not updated).
         """
         x, x_dot = self.coordinates()
+        generalized = self.contact_generalized_force()
+        if self._flexible is not None:
+            x, x_dot, self.deflection, self.deflection_rate = self._flexible.to_rigid(x, x_dot)
+            # coaxial: the contact's generalized force at delta equals the one at q_m, that of the true joint
+            generalized = generalized[self._flexible.rigid]
         q, v = exudyn_to_pinocchio(x, x_dot)
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)
-        generalized = self.contact_generalized_force()
         # The leg's joint coordinates see only this sole's wrench: f_leg = J_leg^T w, solved by LAPACK's dgesv.
         solved = np.empty((len(FOOT_NAMES), 6))  # fresh: the state's wrenches are views of it
         placements = []
@@ -280,6 +323,21 @@ class TalosPlant:
             applied_torques=self._last_applied.copy(),
         )
 
+    def encoder_view(self, state: MeasuredState) -> MeasuredState:
+        """``state`` as the joint encoders see it: a flexible joint reads its drive side q_link - delta.
+
+        The state itself when the plant has no flexible joint; call after ``measure`` of the same instant.
+        """
+        if self._flexible is None:
+            return state
+        q, v = state.q.copy(), state.v.copy()
+        v[self._flexible.flexible] -= self.deflection_rate
+        q[self._flexible.flexible + 1] -= self.deflection  # q index = v index + 1 past the quaternion
+        return MeasuredState(
+            time=state.time, q=q, v=v, wrenches=state.wrenches, centres_of_pressure=state.centres_of_pressure,
+            zmp=state.zmp, contacts=state.contacts, applied_torques=state.applied_torques,
+        )
+
     # ----------------------------------------------------------------- actuation
     def _set_gains(self, scale: np.ndarray) -> None:
         """Built-in PD scaled per joint in position mode (1 = the servo's gains), none in torque mode."""
@@ -288,8 +346,8 @@ class TalosPlant:
             return
         self._gains_pattern = pattern.copy()
         self._gains_full = self.mode == "position" and bool(np.all(pattern == 1.0))
-        kp = np.zeros(self._size)
-        kd = np.zeros(self._size)
+        kp = self._passive_stiffness.copy()
+        kd = self._passive_damping.copy()
         kp[self._joints] = pattern * self.kp
         kd[self._joints] = pattern * self.kd
         self.mbs.SetObjectParameter(self.tree.object_index, "jointPControlVector", kp)
@@ -299,6 +357,7 @@ class TalosPlant:
         """Set the actuators for the coming control period."""
         if command.mode != self.mode:
             raise PlantError(f"t = {state.time:.3f} s: {command.mode} command sent to a {self.mode}-mode plant")
+        state = self.encoder_view(state)  # the servo and friction act on the drive side
         if not self._ideal_actuation:
             return self._apply_models(command, state)
         n = self.robot.n_actuated
@@ -378,12 +437,14 @@ class TalosPlant:
             velocity_offset = np.divide(damping * target_rate, total, out=np.zeros(n), where=total > 0.0)
             damping = total
             force = force + held
-        full = np.zeros(self._size)
+        full = self._passive_stiffness.copy()
         object_index = self.tree.object_index
         full[self._joints] = stiffness
         self.mbs.SetObjectParameter(object_index, "jointPControlVector", full.copy())
+        full = self._passive_damping.copy()
         full[self._joints] = damping
         self.mbs.SetObjectParameter(object_index, "jointDControlVector", full.copy())
+        full = np.zeros(self._size)
         full[self._joints] = position_offset
         self.mbs.SetObjectParameter(object_index, "jointPositionOffsetVector", full.copy())
         full[self._joints] = velocity_offset

@@ -12,7 +12,9 @@
 - ``talos``: the hardware as far as public data describe it: ``paper`` plus the reflected
   rotor inertia (``sim.rotor_inertia``, known to the controllers), joint friction
   (``sim.joint_friction``), the torque loop (40 Hz first-order low-pass, one sample of
-  delay, sensor offset 0.5 % of the effort limit, ``sim.torque_loop``) and ``noisy`` sensing.
+  delay, sensor offset 0.5 % of the effort limit, ``sim.torque_loop``), the hip roll's series
+  flexibility (973.2 N m/rad, 62.4 N m s/rad, unseen by the encoders and the controllers,
+  ``sim.hip_flexibility``; it needs the rotor inertia) and ``noisy`` sensing.
 
 Every field stays reachable by ``--set`` on top of a profile (``pipelines.simulate_command``).
 """
@@ -22,6 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from sim.closed_loop import ClosedLoopSettings
+from sim.hip_flexibility import HipFlexibility
 from sim.joint_friction import JointFriction
 from sim.plant import PlantSettings
 from sim.rotor_inertia import PLACEHOLDER_ARMATURE, RotorInertia
@@ -72,6 +75,7 @@ TALOS_PLANT = replace(
     rotor=RotorInertia(enabled=True),
     friction=JointFriction(enabled=True),
     torque_loop=TorqueLoop(enabled=True, bandwidth=40.0, order=1, delay_samples=1, sensor_offset_ratio=0.005),
+    hip_flexibility=HipFlexibility(enabled=True),
 )
 
 PROFILES: dict[str, Profile] = {
@@ -84,7 +88,7 @@ PROFILES: dict[str, Profile] = {
     ),
     "talos": Profile(
         "talos",
-        "paper + rotor inertia, joint friction, torque loop (40 Hz, 1 sample), noisy sensing",
+        "paper + rotor inertia, joint friction, torque loop (40 Hz, 1 sample), hip flexibility, noisy sensing",
         "noisy",
         ClosedLoopSettings(plant=TALOS_PLANT, profile="talos", sensing=sensing_profile("noisy")),
     ),

@@ -76,9 +76,17 @@ class RotorInertia:
         return values
 
 
-def add_rotor_inertia(mbs: exu.MainSystem, node_index, armature: np.ndarray) -> object:
-    """An ``ObjectGenericODE2`` adding ``diag(0_6, armature)`` to the tree's mass matrix."""
-    diagonal = np.concatenate([np.zeros(6), np.asarray(armature, dtype=float)])
+def add_rotor_inertia(mbs: exu.MainSystem, node_index, armature: np.ndarray, joint_coordinates=None) -> object:
+    """An ``ObjectGenericODE2`` adding ``diag(0_6, armature)`` to the tree's mass matrix.
+
+    ``joint_coordinates`` (32,): the tree coordinates of the joints when they are not 6.. (a tree with
+    flexible joints, ``sim.hip_flexibility``: the drive side q_m gets the armature, the deflection none).
+    """
+    if joint_coordinates is None:
+        diagonal = np.concatenate([np.zeros(6), np.asarray(armature, dtype=float)])
+    else:
+        diagonal = np.zeros(int(np.max(joint_coordinates)) + 1)
+        diagonal[np.asarray(joint_coordinates)] = armature
     matrix = exu.MatrixContainer()
     matrix.SetWithDenseMatrix(np.diag(diagonal), useDenseMatrix=False)
     return mbs.AddObject(

@@ -217,9 +217,14 @@ class SensingChain:
         )
         self.estimator.reset(truth.q, truth.v)
 
-    def sense(self, truth: MeasuredState, data: pin.Data) -> MeasuredState:
-        """The controller's view of this instant."""
-        joint_positions, joint_velocities = self.encoders.read(truth.q[7:])
+    def sense(self, truth: MeasuredState, data: pin.Data, encoder_angles: np.ndarray | None = None) -> MeasuredState:
+        """The controller's view of this instant.
+
+        ``encoder_angles`` (32,) rad: what the joint encoders measure when it is not the true link angle
+        (the drive side of a flexible joint, ``TalosPlant.encoder_view``); default ``truth.q[7:]``.
+        """
+        angles = truth.q[7:] if encoder_angles is None else encoder_angles
+        joint_positions, joint_velocities = self.encoders.read(angles)
         rotation, angular, imu_velocity = self.imu_truth(data, truth.v)
         gyroscope = self.gyroscope.read(angular)
         accelerometer = self.accelerometer.read(rotation, imu_velocity)
