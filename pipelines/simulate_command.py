@@ -19,6 +19,7 @@ the controller factory; fields of ``PlantSettings`` (``integrator_step``,
 ...) and of ``FallThresholds`` go to the simulator, and so does every field of a
 settings group of ``PlantSettings`` by a dotted key (``pid.leg=5000,20,5,10``,
 ``friction.enabled=true``, ``torque_loop.bandwidth=30``, ``rotor.controller_scale=0``,
+``hip_flexibility.stiffness=1500``, ``hip_flexibility.enabled=false``,
 ``contact.sphere_damping=100``; tuples as comma-separated numbers).
 
 With rotor inertia on, the controllers' pinocchio model gets the drives' armature

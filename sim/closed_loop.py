@@ -18,7 +18,10 @@ chain (sensors, filters, base estimator), with ``latency`` control periods
 between a measurement and its command acting. The log's q, v, wrenches, CoPs
 and ZMP stay the truth (the metrics judge what the robot really did); the
 estimate is logged beside them as ``estimated_q``, ``estimated_v`` and
-``estimated_zmp``. The loop logs what the sensors give (q, v, wrenches,
+``estimated_zmp``. With hip flexibility (``sim.hip_flexibility``) the joint
+encoders, in both paths, read the drive side (true angle minus the spring's
+deflection, ``TalosPlant.encoder_view``), and the deflections are logged as
+``hip_deflection`` (rad, left and right; only then, so other logs keep their arrays). The loop logs what the sensors give (q, v, wrenches,
 CoPs, ZMP, contacts); the CoM, its velocity, the angular momentum and the sole
 placements follow from (q, v) after the loop, within the run's wall time. Wall
 time is split between the controller, the rest of the Python side (sensing,
@@ -319,7 +322,7 @@ class _ClosedLoop:
                 self.settings.plant.contact.contact_force_threshold, self.zmp_plane_height,
             )
             self.sensing.reset(initial, plant.data)  # filters and estimator start at the true initial state
-        self.controller.reset(initial, reference)
+        self.controller.reset(plant.encoder_view(initial), reference)  # the truth unless a joint is flexible
         keep_going = self.sample(plant, 0.0)
         if keep_going:
             try:

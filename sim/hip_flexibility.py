@@ -27,8 +27,9 @@ lags the drive by the held torque over the stiffness (the compensation's ``+tau/
 
 Damping: no public figure of TALOS's hip was found; the one public TALOS flexibility model that
 states one (MeMory-of-MOtion/sobec, flexibility compensation ``FlexSettings``) sets
-``d = 2 sqrt(k)``, which is used: 62.4 N m s/rad for k = 973.2 (damping ratio
-``d / (2 sqrt(k I))`` ~ 0.55 for a swing leg of I ~ 3.3 kg m^2 about the hip roll axis).
+``d = 2 sqrt(k)``, which is used: 62.4 N m s/rad for k = 973.2. A swing leg (I = 2.36 kg m^2
+about its hip roll axis at half-sitting, crba) then swings on the spring at
+``sqrt(k / I) / 2 pi`` = 3.2 Hz with damping ratio ``d / (2 sqrt(k I))`` = 0.65.
 
 The truth stays TALOS's 39-q configuration (true link angles): run logs and metrics use it;
 only the controllers' encoder readings are the motor side ``q_link - delta``.
