@@ -194,3 +194,19 @@ def test_refused_settings_name_the_field():
     with pytest.raises(SettingError, match=r"^HipFlexibility\.leg_joint"):
         HipFlexibility(leg_joint=7)
     assert TALOS_HIP_STIFFNESS > 0.0
+
+
+def test_set_reaches_every_field_and_the_cache_key_records_it():
+    from pipelines.run_cache import simulator_settings
+    from pipelines.simulate_command import SimulationOverrideError, closed_loop_settings
+
+    settings, _ = closed_loop_settings("talos", **{"hip_flexibility.stiffness": 1500, "hip_flexibility.damping": 80.0})
+    assert settings.plant.hip_flexibility == HipFlexibility(enabled=True, stiffness=1500, damping=80.0)
+    rigid, _ = closed_loop_settings("talos", **{"hip_flexibility.enabled": False})
+    assert not rigid.plant.hip_flexibility.enabled and rigid.plant.rotor.enabled
+    with pytest.raises(SimulationOverrideError, match=r"PlantSettings\.hip_flexibility: needs rotor inertia"):
+        closed_loop_settings("ideal", **{"hip_flexibility.enabled": True})
+    recorded = simulator_settings("talos")["PlantSettings"]["hip_flexibility"]
+    assert recorded == {"enabled": True, "stiffness": TALOS_HIP_STIFFNESS, "damping": 2.0 * np.sqrt(TALOS_HIP_STIFFNESS),
+                        "leg_joint": 2}
+    assert simulator_settings("ideal")["PlantSettings"]["hip_flexibility"]["enabled"] is False
