@@ -18,7 +18,10 @@ chain (sensors, filters, base estimator), with ``latency`` control periods
 between a measurement and its command acting. The log's q, v, wrenches, CoPs
 and ZMP stay the truth (the metrics judge what the robot really did); the
 estimate is logged beside them as ``estimated_q``, ``estimated_v`` and
-``estimated_zmp``. The loop logs what the sensors give (q, v, wrenches,
+``estimated_zmp``. With hip flexibility (``sim.hip_flexibility``) the joint
+encoders, in both paths, read the drive side (true angle minus the spring's
+deflection, ``TalosPlant.encoder_view``), and the deflections are logged as
+``hip_deflection`` (rad, left and right; only then, so other logs keep their arrays). The loop logs what the sensors give (q, v, wrenches,
 CoPs, ZMP, contacts); the CoM, its velocity, the angular momentum and the sole
 placements follow from (q, v) after the loop, within the run's wall time. Wall
 time is split between the controller, the rest of the Python side (sensing,
@@ -150,6 +153,8 @@ class _ClosedLoop:
         if not (np.isfinite(state.q).all() and np.isfinite(state.v).all()):
             return self.end("integrator_failed", time, f"t = {time:.3f} s: non-finite state")
         self.log_plant(row, state)
+        if plant.deflection.size:  # hip flexibility: the springs' deflection (rad), only then (default logs unchanged)
+            self.recorder.put(row, "hip_deflection", plant.deflection)
         self.recorder.rows = row + 1
         fall = self.fall.check(plant.data)  # the joint placements the sensing just computed at q
         if fall is not None:
@@ -160,13 +165,14 @@ class _ClosedLoop:
             self.python_time += clock.perf_counter() - start
             return False
         index = min(row, self.reference.sample_count - 1)
+        encoders = plant.encoder_view(state)  # the state itself unless a joint is flexible (drive side)
         if self.sensing is not None:
             sensing_start = clock.perf_counter()
-            sensed = self.sensing.sense(state, plant.data)
+            sensed = self.sensing.sense(state, plant.data, None if encoders is state else encoders.q[7:])
             self.sensing_time += clock.perf_counter() - sensing_start
             self.log_estimate(row, sensed)
         else:
-            sensed = state
+            sensed = encoders
         controller_start = clock.perf_counter()
         try:
             command = self.controller.step(time, sensed, index)
@@ -316,7 +322,7 @@ class _ClosedLoop:
                 self.settings.plant.contact.contact_force_threshold, self.zmp_plane_height,
             )
             self.sensing.reset(initial, plant.data)  # filters and estimator start at the true initial state
-        self.controller.reset(initial, reference)
+        self.controller.reset(plant.encoder_view(initial), reference)  # the truth unless a joint is flexible
         keep_going = self.sample(plant, 0.0)
         if keep_going:
             try:
