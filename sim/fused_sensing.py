@@ -51,12 +51,12 @@ OUTPUT_SIZE = 98
 
 
 @numba.njit(cache=True)
-def _sensors_and_filters(truth_q, truth_v, imu_jacobian, imu_rotation, left_rotation, right_rotation,
+def _sensors_and_filters(angles, truth_v, imu_jacobian, imu_rotation, left_rotation, right_rotation,
                          left_wrench, right_wrench, position_noise, additive, filter_rows, workspace,
                          configuration, velocity, rotation, constants):
     """Sensors, filters and the rotation increment of one period (see the module docstring, step 1).
 
-    ``filter_rows``: ``FilterBank.rows`` ([b; a; state]). ``workspace`` (``_Workspace``): previous
+    ``angles`` (n,): what the encoders measure. ``filter_rows``: ``FilterBank.rows`` ([b; a; state]). ``workspace`` (``_Workspace``): previous
     encoder readings (n), previous IMU point velocity (3), 1 once they exist, then ``sample`` (raw
     readings), ``filtered`` and ``increment`` (rad), written. Also writes ``configuration[7:]``
     (readings) and ``velocity[6:]`` (filtered joint velocities). ``constants``: ``_constants``.
@@ -73,7 +73,7 @@ def _sensors_and_filters(truth_q, truth_v, imu_jacobian, imu_rotation, left_rota
     tilt_gain, gravity_norm, gate = constants[5], constants[6], constants[7]
     started = memory[n + 3] == 1.0
     for i in range(n):  # encoders
-        reading = truth_q[7 + i]
+        reading = angles[i]
         if position_noise.shape[0]:
             reading = reading + position_noise[i]
         if resolution != 0.0:
@@ -313,7 +313,7 @@ class FusedSensingChain:
         configuration, velocity = self.base_configuration.copy(), self.base_velocity.copy()
         workspace = self.workspace.copy()
         _sensors_and_filters(
-            truth.q, truth.v, pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED),
+            truth.q[7:], truth.v, pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED),
             pin.updateFramePlacement(model, data, self.imu_frame).rotation,
             pin.updateFramePlacement(model, data, self.left_frame).rotation,
             pin.updateFramePlacement(model, data, self.right_frame).rotation,
@@ -331,12 +331,16 @@ class FusedSensingChain:
             workspace, configuration, self.odometry.copy(), self.base_rotation.copy(), self.constants,
         )
 
-    def sense(self, truth: MeasuredState, data: pin.Data) -> MeasuredState:
-        """The controller's view of this instant (``data``: the plant's, joint Jacobians at the true q)."""
+    def sense(self, truth: MeasuredState, data: pin.Data, encoder_angles: np.ndarray | None = None) -> MeasuredState:
+        """The controller's view of this instant (``data``: the plant's, joint Jacobians at the true q).
+
+        ``encoder_angles`` (32,) rad: what the joint encoders measure when it is not the true link angle
+        (the drive side of a flexible joint, ``TalosPlant.encoder_view``); default ``truth.q[7:]``.
+        """
         model, own, n = self.model, self.data, self.n
         position_noise, additive = self.noise.advance()
         _sensors_and_filters(
-            truth.q, truth.v,
+            truth.q[7:] if encoder_angles is None else encoder_angles, truth.v,
             pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED),
             pin.updateFramePlacement(model, data, self.imu_frame).rotation,
             pin.updateFramePlacement(model, data, self.left_frame).rotation,

@@ -101,6 +101,20 @@ def test_the_fused_chain_equals_the_clear_chain(robot, stream, settings):
     assert unloaded > 100 and flight > 10  # the stream reached the odometry branches it is meant to
 
 
+def test_encoder_angles_apart_from_the_truth_reach_both_chains_alike(robot, stream):
+    """A flexible joint's encoder reads its drive side (``encoder_angles``), not the link angle."""
+    clear = SensingChain(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
+    fused = FusedSensingChain(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
+    clear.reset(*stream[0])
+    fused.reset(*stream[0])
+    for step, (truth, data) in enumerate(stream[:300]):
+        angles = truth.q[7:] - 0.01 * np.sin(0.02 * step)
+        expected, got = clear.sense(truth, data, angles), fused.sense(truth, data, angles)
+        np.testing.assert_allclose(got.q, expected.q, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(got.v, expected.v, rtol=0, atol=1e-11)
+    assert np.abs(got.q[7:] - truth.q[7:]).max() > 1e-3  # the angles given, not the truth's
+
+
 def test_the_estimated_profile_passes_through_the_tilt_gate(robot, stream):
     """The stream's specific force leaves the +-10 % gate and comes back (both branches are compared above)."""
     chain = SensingChain(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
