@@ -14,7 +14,7 @@ kernel's start-up in this fresh process (import numba, load or compile the kerne
 Part 2 (child processes): a 2 s walk20 run of TSID torque with ``ideal`` and
 with ``estimated`` sensing: the sensing chain's wall and thread CPU ms per period
 measured in the loop (``sensing_wall_time``, ``sensing_cpu_time``; means over the run,
-cold caches between periods), the Python side per period and the peak resident memory
+cold caches between periods) and the median call's thread CPU, the Python side per period and the peak resident memory
 (MiB) of each run.
 """
 
@@ -88,10 +88,24 @@ def per_call_costs() -> tuple[dict[str, tuple[float, float]], str]:
 
 def _one_run(sensing: str) -> dict:
     from pipelines.simulate_command import simulate
+    from sim.sensing import sensing_profile
 
+    calls = []  # thread CPU (ns) of every sense call in the loop
+    if sensing_profile(sensing).estimate:  # an ideal run must not import numba (its memory is measured)
+        import sim.fused_sensing
+
+        class TimedChain(sim.fused_sensing.FusedSensingChain):
+            def sense(self, *arguments):
+                start = time.thread_time_ns()
+                sensed = super().sense(*arguments)
+                calls.append(time.thread_time_ns() - start)
+                return sensed
+
+        sim.fused_sensing.FusedSensingChain = TimedChain  # what the closed loop imports (this child only)
     log = simulate("walk20", "tsid-torque", progress=False, duration=RUN_DURATION, sensing=sensing)
     metadata = dict(log.metadata)
     metadata["peak_rss_mib"] = peak_resident_mib()
+    metadata["sense_cpu_median_ms"] = statistics.median(calls) / 1e6 if calls else 0.0
     return metadata
 
 
@@ -113,8 +127,8 @@ def main() -> None:
               f"{'met' if fused < 0.05 else 'not met'}")
     print(startup)
     print(f"\nwalk20 / tsid-torque, {RUN_DURATION:.0f} s runs (child processes)")
-    header = (f"{'sensing':<10} {'status':<10} {'sensing ms':>10} {'sensing CPU':>11} {'python ms':>9} {'RTF':>5} "
-              f"{'RSS MiB':>7}")
+    header = (f"{'sensing':<10} {'status':<10} {'sensing ms':>10} {'sensing CPU':>11} {'median CPU':>10} "
+              f"{'python ms':>9} {'RTF':>5} {'RSS MiB':>7}")
     print(header)
     print("-" * len(header))
     for sensing in ("ideal", "estimated"):
@@ -122,13 +136,13 @@ def main() -> None:
         periods = max(m["simulated_time"] / m["control_period"], 1.0)
         print(
             f"{sensing:<10} {m['status']:<10} {1e3 * m.get('sensing_wall_time', 0.0) / periods:10.4f} "
-            f"{1e3 * m.get('sensing_cpu_time', 0.0) / periods:11.4f} "
+            f"{1e3 * m.get('sensing_cpu_time', 0.0) / periods:11.4f} {m['sense_cpu_median_ms']:10.4f} "
             f"{1e3 * (m['python_wall_time'] - m['controller_wall_time']) / periods:9.4f} "
             f"{m['real_time_factor']:5.2f} {m['peak_rss_mib']:7.0f}",
             flush=True,
         )
-    print("sensing ms / CPU: the sensing chain's wall / thread CPU time per 1 ms period in the loop (mean); "
-          "python ms: the Python side besides the controller; RSS: peak resident memory of "
+    print("sensing ms / CPU: the sensing chain's wall / thread CPU time per 1 ms period in the loop (mean); median CPU: "
+          "the median sense call's thread CPU in the loop; python ms: the Python side besides the controller; RSS: peak resident memory of "
           "one run")
     print(f"load at the end {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
