@@ -12,7 +12,7 @@ CPU ratio to ``measure``. Issue #13's goal: under 0.05 ms a period. Also the fus
 kernel's start-up in this fresh process (import numba, load or compile the kernel).
 
 Part 2 (child processes): a 2 s walk20 run of TSID torque with ``ideal`` and
-with ``estimated`` sensing: the sensing chain's wall and thread CPU ms per period
+with ``estimated`` sensing, the latter with the clear chain (main's, without numba) and with the fused one: the sensing chain's wall and thread CPU ms per period
 measured in the loop (``sensing_wall_time``, ``sensing_cpu_time``; means over the run,
 cold caches between periods) and the median call's thread CPU, the Python side per period and the peak resident memory
 (MiB) of each run.
@@ -86,22 +86,35 @@ def per_call_costs() -> tuple[dict[str, tuple[float, float]], str]:
     return _median_ms(functions), startup
 
 
-def _one_run(sensing: str) -> dict:
+def _timed(chain_type, calls: list):
+    """``chain_type`` whose every ``sense`` call appends its thread CPU (ns) to ``calls``."""
+
+    class TimedChain(chain_type):
+        def sense(self, *arguments):
+            start = time.thread_time_ns()
+            sensed = super().sense(*arguments)
+            calls.append(time.thread_time_ns() - start)
+            return sensed
+
+    return TimedChain
+
+
+def _one_run(sensing: str, chain: str = "fused") -> dict:
+    import sys
+    import types
+
     from pipelines.simulate_command import simulate
-    from sim.sensing import sensing_profile
+    from sim.sensing import SensingChain, sensing_profile
 
     calls = []  # thread CPU (ns) of every sense call in the loop
-    if sensing_profile(sensing).estimate:  # an ideal run must not import numba (its memory is measured)
+    if sensing_profile(sensing).estimate and chain == "fused":
         import sim.fused_sensing
 
-        class TimedChain(sim.fused_sensing.FusedSensingChain):
-            def sense(self, *arguments):
-                start = time.thread_time_ns()
-                sensed = super().sense(*arguments)
-                calls.append(time.thread_time_ns() - start)
-                return sensed
-
-        sim.fused_sensing.FusedSensingChain = TimedChain  # what the closed loop imports (this child only)
+        sim.fused_sensing.FusedSensingChain = _timed(sim.fused_sensing.FusedSensingChain, calls)  # this child only
+    elif sensing_profile(sensing).estimate:  # the clear chain, without importing numba (its memory is measured)
+        module = types.ModuleType("sim.fused_sensing")
+        module.FusedSensingChain = _timed(SensingChain, calls)
+        sys.modules["sim.fused_sensing"] = module
     log = simulate("walk20", "tsid-torque", progress=False, duration=RUN_DURATION, sensing=sensing)
     metadata = dict(log.metadata)
     metadata["peak_rss_mib"] = peak_resident_mib()
@@ -109,9 +122,9 @@ def _one_run(sensing: str) -> dict:
     return metadata
 
 
-def run_costs(sensing: str) -> dict:
+def run_costs(sensing: str, chain: str = "fused") -> dict:
     with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(_one_run, (sensing,))
+        return pool.apply(_one_run, (sensing, chain))
 
 
 def main() -> None:
@@ -127,15 +140,16 @@ def main() -> None:
               f"{'met' if fused < 0.05 else 'not met'}")
     print(startup)
     print(f"\nwalk20 / tsid-torque, {RUN_DURATION:.0f} s runs (child processes)")
-    header = (f"{'sensing':<10} {'status':<10} {'sensing ms':>10} {'sensing CPU':>11} {'median CPU':>10} "
+    header = (f"{'sensing':<18} {'status':<10} {'sensing ms':>10} {'sensing CPU':>11} {'median CPU':>10} "
               f"{'python ms':>9} {'RTF':>5} {'RSS MiB':>7}")
     print(header)
     print("-" * len(header))
-    for sensing in ("ideal", "estimated"):
-        m = run_costs(sensing)
+    for label, sensing, chain in (("ideal", "ideal", "-"), ("estimated (clear)", "estimated", "clear"),
+                                  ("estimated (fused)", "estimated", "fused")):
+        m = run_costs(sensing, chain)
         periods = max(m["simulated_time"] / m["control_period"], 1.0)
         print(
-            f"{sensing:<10} {m['status']:<10} {1e3 * m.get('sensing_wall_time', 0.0) / periods:10.4f} "
+            f"{label:<18} {m['status']:<10} {1e3 * m.get('sensing_wall_time', 0.0) / periods:10.4f} "
             f"{1e3 * m.get('sensing_cpu_time', 0.0) / periods:11.4f} {m['sense_cpu_median_ms']:10.4f} "
             f"{1e3 * (m['python_wall_time'] - m['controller_wall_time']) / periods:9.4f} "
             f"{m['real_time_factor']:5.2f} {m['peak_rss_mib']:7.0f}",
