@@ -30,6 +30,22 @@ import retiming_fixtures
 
 
 @pytest.fixture(scope="session")
+def robot():
+    """The TALOS description (shared: tests copy what they change)."""
+    from robot.talos import load_talos
+
+    return load_talos()
+
+
+@pytest.fixture(scope="session")
+def stance(robot):
+    """TALOS standing on flat ground at half-sitting (``sim.standing_stance``)."""
+    from sim.standing_stance import flat_ground_stance
+
+    return flat_ground_stance(robot)
+
+
+@pytest.fixture(scope="session")
 def random_state():
     return control_fixtures.random_state
 

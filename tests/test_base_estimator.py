@@ -8,27 +8,15 @@ import pinocchio as pin
 import pytest
 
 from control.registry import make_controller
-from robot.talos import load_talos
 from sim.base_estimator import BaseEstimator, EstimatorSettings
 from sim.closed_loop import ClosedLoopSettings, Push, run_closed_loop
 from sim.plant import PlantSettings
 from sim.run_log import RUN_STATUSES
 from sim.sensing import SENSING_PROFILES
 from planning.standing_reference import standing_reference
-from sim.standing_stance import flat_ground_stance
 
 PERIOD = 1.0e-3
 GRAVITY = 9.81
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_talos()
-
-
-@pytest.fixture(scope="module")
-def stance(robot):
-    return flat_ground_stance(robot)
 
 
 def static_inputs(estimator, q):

@@ -24,20 +24,9 @@ from sim.sensing import (
 from sim.sensors import EncoderSettings
 from sim.signal_filters import ButterworthLowPass, LowPassSettings
 from planning.standing_reference import standing_reference
-from sim.standing_stance import flat_ground_stance
 
 PERIOD = 1.0e-3
 GRAVITY = np.array([0.0, 0.0, -9.81])
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_talos()
-
-
-@pytest.fixture(scope="module")
-def stance(robot):
-    return flat_ground_stance(robot)
 
 
 def static_truth(robot, q, load=(450.0, 435.0)):

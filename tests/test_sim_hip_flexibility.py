@@ -8,42 +8,19 @@ import pytest
 from control.command import Command
 from control.standing_controller import StandingController
 from planning.standing_reference import standing_reference
-from robot import load_talos
 from sim.closed_loop import ClosedLoopSettings, Push, run_closed_loop
 from sim.coordinate_map import pinocchio_to_exudyn, velocity_jacobian
-from sim.exudyn_module import exu
 from sim.hip_flexibility import TALOS_HIP_STIFFNESS, FlexibleCoordinates, HipFlexibility
 from sim.plant import PlantSettings, TalosPlant
 from sim.profiles import profile_settings
 from sim.rotor_inertia import RotorInertia
 from sim.sensing import SensingSettings
 from sim.setting_checks import SettingError
-from sim.standing_stance import flat_ground_stance
 from sim.terrain_contact import ContactParameters, static_penetration
+from plant_fixtures import plant_mass_matrix
 
 HIPS = [7, 13]  # pinocchio v indices of leg_left_2 / leg_right_2 (hip roll)
 FLEXIBLE = PlantSettings(rotor=RotorInertia(enabled=True), hip_flexibility=HipFlexibility(enabled=True))
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_talos()
-
-
-@pytest.fixture(scope="module")
-def stance(robot):
-    return flat_ground_stance(robot)
-
-
-def _mass_matrix(plant) -> np.ndarray:
-    settings = exu.SimulationSettings()
-    settings.solution.file.write = False
-    solver = exu.MainSolverImplicitSecondOrder()
-    solver.InitializeSolver(plant.mbs, settings)
-    solver.ComputeMassMatrix(plant.mbs)
-    mass = np.array(solver.GetSystemMassMatrix())
-    solver.FinalizeSolver(plant.mbs, settings)
-    return mass
 
 
 def test_the_talos_compensation_figures_and_the_talos_profile():
@@ -85,7 +62,7 @@ def test_plant_mass_matrix_is_the_series_elastic_closed_form(robot, stance):
         q = pin.randomConfiguration(robot.model)
         q[:3] = rng.normal(size=3) + np.array([0.0, 0.0, 2.0])
         plant = TalosPlant(robot, stance.surfaces, q, np.zeros(robot.nv), "torque", FLEXIBLE)
-        mass = _mass_matrix(plant)
+        mass = plant_mass_matrix(plant)
         assert mass.shape == (40, 40)
         x, _ = pinocchio_to_exudyn(q)
         chain = velocity_jacobian(x)

@@ -9,6 +9,7 @@ from sim.exudyn_module import exu
 from sim.joint_friction import JointFriction, friction_torque, linearised_friction
 from sim.plant import PlantSettings, TalosPlant
 from sim.standing_stance import flat_ground_stance
+from plant_fixtures import plant_right_hand_side
 
 
 def test_friction_curve_is_the_closed_form():
@@ -33,18 +34,6 @@ def test_linearisation_is_tangent_to_the_curve():
         assert damping >= viscous
 
 
-def _joint_rhs(plant) -> np.ndarray:
-    """The tree's generalised force (Exudyn right-hand side) at the plant's current state."""
-    settings = exu.SimulationSettings()
-    settings.solution.file.write = False
-    solver = exu.MainSolverImplicitSecondOrder()
-    solver.InitializeSolver(plant.mbs, settings)
-    solver.ComputeODE2RHS(plant.mbs)
-    rhs = np.array(solver.GetSystemResidual())
-    solver.FinalizeSolver(plant.mbs, settings)
-    return rhs
-
-
 @pytest.mark.parametrize("mode", ["torque", "position"])
 def test_plant_applies_the_friction_torque_at_the_measured_rate(mode):
     robot = load_talos()
@@ -67,7 +56,7 @@ def test_plant_applies_the_friction_torque_at_the_measured_rate(mode):
         settings = PlantSettings(gravity=(0.0, 0.0, 0.0), friction=JointFriction(enabled=enabled))
         plant = TalosPlant(robot, stance.surfaces, q, v, mode, settings)
         actuation = plant.apply(command, plant.measure(0.0))
-        forces.append(_joint_rhs(plant))
+        forces.append(plant_right_hand_side(plant))
     np.testing.assert_allclose(forces[1][6:] - forces[0][6:], expected, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(forces[1][:6] - forces[0][:6], 0.0, atol=1e-9)
     assert np.all(np.abs(actuation.applied) > 0.0) or mode == "torque"

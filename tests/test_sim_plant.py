@@ -5,21 +5,9 @@ import pinocchio as pin
 import pytest
 
 from control.command import Command
-from robot import load_talos
 from robot.constants import GRAVITY_VECTOR
 from sim.plant import PlantError, PlantSettings, TalosPlant
-from sim.standing_stance import flat_ground_stance
 from sim.terrain_contact import ContactParameters, static_penetration
-
-
-@pytest.fixture(scope="module")
-def robot():
-    return load_talos()
-
-
-@pytest.fixture(scope="module")
-def stance(robot):
-    return flat_ground_stance(robot)
 
 
 def test_a_dropped_robot_falls_as_g_t_squared_over_two_before_touching(robot, stance):

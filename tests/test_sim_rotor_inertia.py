@@ -6,21 +6,10 @@ import pytest
 
 from robot import load_talos
 from sim.coordinate_map import pinocchio_to_exudyn, velocity_jacobian
-from sim.exudyn_module import exu
 from sim.plant import PlantSettings, TalosPlant
 from sim.rotor_inertia import RotorInertia, with_armature
 from sim.standing_stance import flat_ground_stance
-
-
-def _mass_matrix(plant) -> np.ndarray:
-    settings = exu.SimulationSettings()
-    settings.solution.file.write = False
-    solver = exu.MainSolverImplicitSecondOrder()
-    solver.InitializeSolver(plant.mbs, settings)
-    solver.ComputeMassMatrix(plant.mbs)
-    mass = np.array(solver.GetSystemMassMatrix())
-    solver.FinalizeSolver(plant.mbs, settings)
-    return mass
+from plant_fixtures import plant_mass_matrix
 
 
 def test_reflected_inertia_of_the_legs_is_rotor_times_ratio_squared():
@@ -48,7 +37,7 @@ def test_plant_mass_matrix_equals_crba_with_the_same_armature(rotor):
         q = pin.randomConfiguration(robot.model)
         q[:3] = rng.normal(size=3) + np.array([0.0, 0.0, 2.0])
         plant = TalosPlant(robot, stance.surfaces, q, np.zeros(robot.nv), "torque", PlantSettings(rotor=rotor))
-        mass = _mass_matrix(plant)
+        mass = plant_mass_matrix(plant)
         x, _ = pinocchio_to_exudyn(q)
         jacobian = velocity_jacobian(x)
         crba = pin.crba(controller_robot.model, controller_robot.model.createData(), q)
