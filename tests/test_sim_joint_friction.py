@@ -5,7 +5,6 @@ import pytest
 
 from control.command import Command
 from robot import load_talos
-from sim.exudyn_module import exu
 from sim.joint_friction import JointFriction, friction_torque, linearised_friction
 from sim.plant import PlantSettings, TalosPlant
 from sim.standing_stance import flat_ground_stance
