@@ -14,8 +14,9 @@ instant of the event.
 
 ``ClosedLoopSettings.sensing`` (``sim.sensing``) chooses what the controller
 reads: the plant's truth (default, ``ideal``) or the estimate of the sensing
-chain (sensors, filters, base estimator; run as ``sim.fused_sensing``'s compiled kernel, which equals
-``sim.sensing.SensingChain`` to round-off), with ``latency`` control periods
+chain (sensors, filters, base estimator; run fused, ``sim.fused_sensing`` in numpy or with
+``sensing.compiled`` ``sim.compiled_sensing``'s numba kernel, both equal to ``sim.sensing.SensingChain``
+to round-off), with ``latency`` control periods
 between a measurement and its command acting. The log's q, v, wrenches, CoPs
 and ZMP stay the truth (the metrics judge what the robot really did); the
 estimate is logged beside them as ``estimated_q``, ``estimated_v`` and
@@ -137,7 +138,7 @@ class _ClosedLoop:
         self.python_time = 0.0
         self.contact_reference = {foot: reference.contact(foot) for foot in FOOT_NAMES}
         sensing = settings.sensing
-        self.sensing = None  # a FusedSensingChain; None: the controller reads the plant's truth
+        self.sensing = None  # a FusedSensingChain (or its compiled form); None: the controller reads the plant's truth
         self.latency = sensing.latency
         self.pending: deque[Command] = deque()  # commands not yet acting (latency)
         self.sensing_time = 0.0
@@ -320,9 +321,12 @@ class _ClosedLoop:
         cpu_start = self.cpu_start = clock.process_time()
         initial = plant.measure(0.0)
         if self.settings.sensing.estimate:
-            from sim.fused_sensing import FusedSensingChain  # numba: imported by estimate runs only
+            if self.settings.sensing.compiled:  # numba: imported by these runs only
+                from sim.compiled_sensing import CompiledSensingChain as chain_type
+            else:
+                from sim.fused_sensing import FusedSensingChain as chain_type
 
-            self.sensing = FusedSensingChain(
+            self.sensing = chain_type(
                 robot, self.settings.sensing, self.period, np.asarray(self.settings.plant.gravity),
                 self.settings.plant.contact.contact_force_threshold, self.zmp_plane_height,
             )

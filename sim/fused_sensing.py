@@ -1,36 +1,33 @@
-"""The sensing chain of ``sim.sensing`` fused into one compiled kernel around pinocchio (the closed loop's).
+"""The sensing chain of ``sim.sensing`` fused into few numpy operations on preallocated arrays (the closed loop's).
 
 Same maths, settings and random draws as ``sim.sensing.SensingChain`` (the clear form:
-one object per sensor, ``sim.signal_filters``, ``sim.base_estimator``); equal to it to
-round-off (``tests/test_fused_sensing.py`` replays a moving stream through both). Per
-control period ``T`` the clear form makes ~110 small numpy and pinocchio calls of ~1 us
-each; here pinocchio makes only its own calls and everything else runs in a numba
-kernel (``cache=True``) in two calls, split where pinocchio's SO(3) exponential and
-forward kinematics need the kernel's results:
+one object per sensor, ``sim.signal_filters``, ``sim.base_estimator``), equal to it to
+round-off (``tests/test_fused_sensing.py`` replays a moving stream through both: 1e-12
+on q, v, CoPs and ZMP). Per control period ``T``, in operations rather than objects:
 
-1. ``_sensors_and_filters``: encoder readings (noise, quantiser ``r rint(q / r)``) and
-   their backward difference, the IMU twist ``J v`` of the plant's IMU-frame Jacobian,
-   gyroscope ``R^T w`` and specific force ``R^T (a - g)``, each sole's ``R_s^T [f; m]``,
-   one pre-drawn additive noise / bias / offset row (``sim.sensors.SensorNoise``), the
-   stacked Butterworth update (``sim.signal_filters.FilterBank``'s coefficients and
-   state, the same arithmetic), and the estimator's rotation increment
-   ``(w_m + k e) T`` with the gated tilt correction ``e``;
-2. pinocchio: ``R <- R exp3(.)``, one ``forwardKinematics(q_j, dq_j)`` with the base at
-   the origin, the IMU frame's and the two soles' placements and velocities;
-3. ``_odometry_and_outputs``: base orientation ``R R_bi^T`` and twist, leg odometry
-   weighted by the loads, the world wrenches ``R_sw [f; m]``, the CoPs
-   ``p + R_sw (-m_y / f_z, m_x / f_z, 0)`` and the ZMP (``planning.zmp``'s formula), into
-   one fresh array that the ``MeasuredState`` fields are views of;
-4. pinocchio: the base quaternion (``SE3ToXYZQUAT`` of one reused ``SE3``).
+- the 50-channel filter input ``x = [dq_m (32), w_m (3), f_m (3), W_s (12)]`` is
+  written in place: the encoder difference ``(q_m[k] - q_m[k-1]) / T`` of the
+  quantised reading ``r rint(q / r)``, the IMU pair ``[w; a - g] R`` as one
+  (2, 3) x (3, 3) product (``a`` the IMU point velocity's backward difference), each
+  sole's ``[f; m] R_s`` as one (2, 3) x (3, 3) product; every noise, bias and offset is
+  one pre-drawn additive row (``sim.sensors.SensorNoise``, a block of periods at a time);
+- the filters are one stacked transposed-direct-form-II update (``FilterBank.step_into``);
+- the estimator: ``R <- R exp3((w_m + k e) T)`` with the gated tilt correction
+  ``e = f_m / |f_m| x R^T e_z``, and leg odometry weighted by the loads, in plain
+  floats; pinocchio does one ``forwardKinematics`` (q_j, dq_j) with the base at the
+  origin, the IMU frame's and the two soles' placements and velocities, and the base
+  quaternion (``SE3ToXYZQUAT``);
+- the world wrenches are ``[f; m]_s R_sw^T`` per sole, the CoP is
+  ``p + R_sw (-m_y / f_z, m_x / f_z, 0)`` from the filtered sole-frame wrench, and the
+  ZMP is ``planning.zmp``'s two-wrench formula in floats.
 
-The kernel compiles once per machine (numba's cache beside this file, ~3 s); a fresh
-process loads it from the cache (~0.2 s, with numba's import another ~0.2 s), in
-``reset``, before the first period. Only ``estimate`` runs import this module.
+numpy and pinocchio only: an estimate run's memory is that of the clear chain. The
+same chain as a compiled (numba) kernel, faster and ~135 MiB larger, is
+``sim.compiled_sensing`` (``SensingSettings.compiled``).
 """
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pinocchio as pin
 
@@ -42,196 +39,7 @@ from sim.sensing import SensingSettings
 from sim.sensors import SensorNoise
 from sim.signal_filters import FilterBank
 
-# Layout of the kernel's output: the MeasuredState fields are views of one array per period.
-Q, V = slice(0, 39), slice(39, 77)
-WRENCH = (slice(77, 83), slice(83, 89))
-COP = (slice(89, 92), slice(92, 95))
-ZMP = slice(95, 98)
-OUTPUT_SIZE = 98
-
-
-@numba.njit(cache=True)
-def _sensors_and_filters(angles, truth_v, imu_jacobian, imu_rotation, left_rotation, right_rotation,
-                         left_wrench, right_wrench, position_noise, additive, filter_rows, workspace,
-                         configuration, velocity, rotation, constants):
-    """Sensors, filters and the rotation increment of one period (see the module docstring, step 1).
-
-    ``angles`` (n,): what the encoders measure. ``filter_rows``: ``FilterBank.rows`` ([b; a; state]). ``workspace`` (``_Workspace``): previous
-    encoder readings (n), previous IMU point velocity (3), 1 once they exist, then ``sample`` (raw
-    readings), ``filtered`` and ``increment`` (rad), written. Also writes ``configuration[7:]``
-    (readings) and ``velocity[6:]`` (filtered joint velocities). ``constants``: ``_constants``.
-    """
-    n = configuration.shape[0] - 7
-    channels = n + 18
-    order = (filter_rows.shape[0] - 2) // 3
-    b, a, state = filter_rows[: order + 1], filter_rows[order + 1: 2 * order + 2], filter_rows[2 * order + 2:]
-    memory = workspace[: n + 4]
-    sample = workspace[n + 4: n + 4 + channels]
-    filtered = workspace[n + 4 + channels: n + 4 + 2 * channels]
-    increment = workspace[n + 4 + 2 * channels: n + 7 + 2 * channels]
-    period, resolution, gravity = constants[0], constants[1], constants[2:5]
-    tilt_gain, gravity_norm, gate = constants[5], constants[6], constants[7]
-    started = memory[n + 3] == 1.0
-    for i in range(n):  # encoders
-        reading = angles[i]
-        if position_noise.shape[0]:
-            reading = reading + position_noise[i]
-        if resolution != 0.0:
-            reading = resolution * np.rint(reading / resolution)
-        sample[i] = (reading - memory[i]) / period if started else 0.0
-        memory[i] = reading
-        configuration[7 + i] = reading
-    twist = np.zeros(6)  # IMU point velocity and angular velocity (world)
-    for row in range(6):
-        total = 0.0
-        for column in range(truth_v.shape[0]):
-            total += imu_jacobian[row, column] * truth_v[column]
-        twist[row] = total
-    specific = np.empty(3)  # a - g (world), a the IMU point velocity's backward difference
-    for k in range(3):
-        acceleration = (twist[k] - memory[n + k]) / period if started else 0.0
-        specific[k] = acceleration - gravity[k]
-        memory[n + k] = twist[k]
-    memory[n + 3] = 1.0
-    for j in range(3):
-        sample[n + j] = imu_rotation[0, j] * twist[3] + imu_rotation[1, j] * twist[4] + imu_rotation[2, j] * twist[5]
-        sample[n + 3 + j] = (imu_rotation[0, j] * specific[0] + imu_rotation[1, j] * specific[1]
-                             + imu_rotation[2, j] * specific[2])
-    for foot in range(2):
-        sole = left_rotation if foot == 0 else right_rotation
-        wrench = left_wrench if foot == 0 else right_wrench
-        start = n + 6 + 6 * foot
-        for j in range(3):
-            sample[start + j] = sole[0, j] * wrench[0] + sole[1, j] * wrench[1] + sole[2, j] * wrench[2]
-            sample[start + 3 + j] = sole[0, j] * wrench[3] + sole[1, j] * wrench[4] + sole[2, j] * wrench[5]
-    if additive.shape[0]:
-        for c in range(sample.shape[0]):
-            sample[c] += additive[c]
-    for c in range(channels):  # transposed direct form II, FilterBank.step_into's arithmetic
-        x = sample[c]
-        y = b[0, c] * x + state[0, c]
-        for i in range(order - 1):
-            state[i, c] = b[i + 1, c] * x - a[i + 1, c] * y + state[i + 1, c]
-        state[order - 1, c] = b[order, c] * x - a[order, c] * y
-        filtered[c] = y
-    for i in range(n):
-        velocity[6 + i] = filtered[i]
-    gx, gy, gz = sample[n], sample[n + 1], sample[n + 2]
-    fx, fy, fz = filtered[n + 3], filtered[n + 4], filtered[n + 5]
-    magnitude = (fx * fx + fy * fy + fz * fz) ** 0.5
-    if tilt_gain > 0.0 and magnitude > 0.0 and abs(magnitude - gravity_norm) < gate:
-        ux, uy, uz = rotation[2, 0], rotation[2, 1], rotation[2, 2]  # R^T e_z in the IMU frame
-        k = tilt_gain / magnitude
-        gx, gy, gz = gx + k * (fy * uz - fz * uy), gy + k * (fz * ux - fx * uz), gz + k * (fx * uy - fy * ux)
-    increment[0], increment[1], increment[2] = gx * period, gy * period, gz * period
-
-
-@numba.njit(cache=True)
-def _odometry_and_outputs(rotation, exponential, imu_in_base, relative_rate, left_in_base, right_in_base,
-                          left_velocity, right_velocity, workspace, configuration, odometry, base_rotation, constants):
-    """Base pose and twist, world wrenches, CoPs and ZMP of one period (module docstring, step 3).
-
-    ``rotation`` (world <- IMU) becomes ``rotation exponential`` (in place). ``odometry``: base
-    position (world), base linear velocity (base frame), the two anchors (world), the two anchor
-    flags; updated. Writes ``base_rotation``; returns the output array (``OUTPUT_SIZE``).
-    """
-    n = configuration.shape[0] - 7
-    channels = n + 18
-    filtered = workspace[n + 4 + channels: n + 4 + 2 * channels]
-    period, load_threshold, zmp_height, min_normal_force = constants[0], constants[8], constants[9], constants[10]
-    out = np.empty(98)
-    previous = rotation.copy()
-    for i in range(3):
-        for j in range(3):
-            rotation[i, j] = (previous[i, 0] * exponential[0, j] + previous[i, 1] * exponential[1, j]
-                              + previous[i, 2] * exponential[2, j])
-    for i in range(3):
-        for j in range(3):
-            base_rotation[i, j] = (rotation[i, 0] * imu_in_base[j, 0] + rotation[i, 1] * imu_in_base[j, 1]
-                                   + rotation[i, 2] * imu_in_base[j, 2])
-    difference = np.empty(3)
-    for k in range(3):
-        difference[k] = filtered[n + k] - relative_rate[k]
-    for i in range(3):  # base angular velocity (base frame)
-        out[42 + i] = imu_in_base[i, 0] * difference[0] + imu_in_base[i, 1] * difference[1] + imu_in_base[i, 2] * difference[2]
-    wx, wy, wz = out[42], out[43], out[44]
-    predicted = np.empty(3)
-    for i in range(3):
-        predicted[i] = odometry[i] + (base_rotation[i, 0] * (odometry[3] * period)
-                                      + base_rotation[i, 1] * (odometry[4] * period)
-                                      + base_rotation[i, 2] * (odometry[5] * period))
-    weights = (max(filtered[n + 8] - load_threshold, 0.0), max(filtered[n + 14] - load_threshold, 0.0))
-    total = weights[0] + weights[1]
-    soles = np.empty((2, 3, 4))  # [world <- sole | base -> sole (world)]
-    sums = np.zeros(6)  # weighted position and velocity
-    for foot in range(2):
-        in_base = left_in_base if foot == 0 else right_in_base
-        own = left_velocity if foot == 0 else right_velocity
-        for i in range(3):
-            for j in range(4):
-                soles[foot, i, j] = (base_rotation[i, 0] * in_base[0, j] + base_rotation[i, 1] * in_base[1, j]
-                                     + base_rotation[i, 2] * in_base[2, j])
-        weight = weights[foot]
-        if weight <= 0.0:
-            odometry[12 + foot] = 0.0
-            continue
-        if odometry[12 + foot] == 0.0:
-            for i in range(3):
-                odometry[6 + 3 * foot + i] = predicted[i] + soles[foot, i, 3]
-            odometry[12 + foot] = 1.0
-        px, py, pz = in_base[0, 3], in_base[1, 3], in_base[2, 3]
-        # the base velocity (base frame) that keeps this sole still: v = -(w x r + v_joints)
-        sums[3] -= weight * (own[0] + (wy * pz - wz * py))
-        sums[4] -= weight * (own[1] + (wz * px - wx * pz))
-        sums[5] -= weight * (own[2] + (wx * py - wy * px))
-        for i in range(3):
-            sums[i] += weight * (odometry[6 + 3 * foot + i] - soles[foot, i, 3])
-    if total > 0.0:
-        for i in range(6):
-            odometry[i] = sums[i] / total
-    else:
-        for i in range(3):
-            odometry[i] = predicted[i]
-    for i in range(n):
-        out[7 + i] = configuration[7 + i]
-        out[45 + i] = filtered[i]
-    for i in range(3):
-        out[i] = odometry[i]
-        out[39 + i] = odometry[3 + i]
-    total_x = total_y = normal = moment_x = moment_y = 0.0
-    for foot in range(2):
-        start = n + 6 + 6 * foot
-        place = 77 + 6 * foot
-        for i in range(3):
-            out[place + i] = (soles[foot, i, 0] * filtered[start] + soles[foot, i, 1] * filtered[start + 1]
-                              + soles[foot, i, 2] * filtered[start + 2])
-            out[place + 3 + i] = (soles[foot, i, 0] * filtered[start + 3] + soles[foot, i, 1] * filtered[start + 4]
-                                  + soles[foot, i, 2] * filtered[start + 5])
-        px = soles[foot, 0, 3] + odometry[0]
-        py = soles[foot, 1, 3] + odometry[1]
-        pz = soles[foot, 2, 3] + odometry[2]
-        local_fz = filtered[start + 2]
-        cop = 89 + 3 * foot
-        if local_fz >= min_normal_force:
-            lx, ly = -filtered[start + 4] / local_fz, filtered[start + 3] / local_fz
-            out[cop] = px + soles[foot, 0, 0] * lx + soles[foot, 0, 1] * ly
-            out[cop + 1] = py + soles[foot, 1, 0] * lx + soles[foot, 1, 1] * ly
-            out[cop + 2] = pz + soles[foot, 2, 0] * lx + soles[foot, 2, 1] * ly
-        else:
-            out[cop] = out[cop + 1] = out[cop + 2] = np.nan
-        wfx, wfy, wfz, wmx, wmy = out[place], out[place + 1], out[place + 2], out[place + 3], out[place + 4]
-        total_x += wfx
-        total_y += wfy
-        normal += wfz
-        moment_x += wmx + py * wfz - pz * wfy
-        moment_y += wmy + pz * wfx - px * wfz
-    if normal > min_normal_force:
-        out[95] = (zmp_height * total_x - moment_y) / normal
-        out[96] = (zmp_height * total_y + moment_x) / normal
-        out[97] = zmp_height
-    else:
-        out[95] = out[96] = out[97] = np.nan
-    return out
+NAN3 = (float("nan"),) * 3
 
 
 class FusedSensingChain:
@@ -241,15 +49,13 @@ class FusedSensingChain:
                  gravity: np.ndarray, contact_threshold: float, zmp_plane_height: float = 0.0,
                  noise_block: int = 1000):
         model = self.model = robot.model
-        if (model.nq, model.nv) != (39, 38):
-            raise ValueError(f"the fused sensing chain is laid out for TALOS's 32 joints, not nq = {model.nq}")
         self.robot, self.settings = robot, settings
         self.period = float(period)
         self.gravity = np.asarray(gravity, dtype=float)
         self.contact_threshold = float(contact_threshold)
         self.zmp_plane_height = float(zmp_plane_height)
         self.imu_frame = model.getFrameId(IMU_FRAME)
-        self.left_frame, self.right_frame = (robot.feet[foot].sole_frame_id for foot in FOOT_NAMES)
+        self.sole_frames = [robot.feet[foot].sole_frame_id for foot in FOOT_NAMES]
         n = self.n = robot.n_actuated
         generators = [np.random.default_rng(seed) for seed in np.random.SeedSequence(settings.seed).spawn(5)]
         self.noise = SensorNoise(settings.encoder, settings.gyroscope, settings.accelerometer,
@@ -258,34 +64,30 @@ class FusedSensingChain:
             1.0 / self.period,
             [(settings.joint_velocity_filter, n), (settings.imu_filter, 6), (settings.wrench_filter, 12)],
         )
-        self.none = np.empty(0)  # "no noise row" for the kernel
-        channels = n + 18
-        # previous readings, previous IMU point velocity, started flag | sample | filtered | increment
-        self.workspace = np.zeros(n + 7 + 2 * channels)
-        self.memory = self.workspace[: n + 4]
-        self.sample = self.workspace[n + 4: n + 4 + channels]  # raw [dq_m, w_m, f_m, left f, m, right f, m]
-        self.filtered = self.workspace[n + 4 + channels: n + 4 + 2 * channels]
-        self.increment = self.workspace[n + 4 + 2 * channels:]
+        self.resolution = settings.encoder.resolution
+        self.sample = np.empty(n + 18)  # filter input [dq_m, w_m, f_m, left f, m, right f, m (sole frames)]
+        self.filtered = np.empty(n + 18)
+        self.sample_imu = self.sample[n: n + 6].reshape(2, 3)
+        self.sample_wrenches = self.sample[n + 6:].reshape(4, 3)
+        self.imu_pair = np.empty((2, 3))  # [angular velocity (world), acceleration - gravity (world)]
+        self.previous_reading: np.ndarray | None = None
+        self.previous_imu_velocity: np.ndarray | None = None
+        # base estimator (see sim.base_estimator for the maths)
         estimator = settings.estimator
-        self.load_threshold = estimator.load_threshold
-        # the kernels' scalars: period, resolution, gravity (3), tilt gain, gravity norm, tilt gate (m/s^2),
-        # load threshold, ZMP plane height, minimum normal force
-        self.constants = np.array([self.period, settings.encoder.resolution, *self.gravity, estimator.tilt_gain,
-                                   estimator.gravity, estimator.tilt_gate * estimator.gravity,
-                                   estimator.load_threshold, self.zmp_plane_height, MIN_NORMAL_FORCE])
-        self.identity = np.eye(3)
+        self.tilt_gain, self.load_threshold = estimator.tilt_gain, estimator.load_threshold
+        self.gate = estimator.tilt_gate * estimator.gravity
+        self.estimator_gravity = estimator.gravity
         self.data = model.createData()
         self.base_configuration = pin.neutral(model)  # base at the origin, joints from the encoders
         self.base_velocity = np.zeros(model.nv)  # base at rest, joint velocities from the encoders
         self.rotation = np.eye(3)  # world <- IMU
-        self.base_rotation = np.eye(3)  # world <- base
-        self.base_placement = pin.SE3.Identity()  # its rotation, for pinocchio's quaternion
-        self.odometry = np.zeros(14)  # base position, velocity (base frame), anchors, anchor flags
-        self.zero = np.zeros(3)
+        self.position = np.zeros(3)  # base, world
+        self.velocity = np.zeros(3)  # base linear velocity, base frame
+        self.anchors: list[list[float] | None] = [None] * len(FOOT_NAMES)
         self.steps = 0
 
-    def reset(self, truth: MeasuredState, data: pin.Data) -> None:
-        """Filters in their steady state of the true initial signals, estimator at the true initial state."""
+    def initial_filter_input(self, truth: MeasuredState, data: pin.Data) -> np.ndarray:
+        """The noise-free filter input of the true state at rest: [dq, R^T w, R^T (-g), sole wrenches]."""
         model, n = self.model, self.n
         rotation = pin.updateFramePlacement(model, data, self.imu_frame).rotation
         twist = pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED).dot(truth.v)
@@ -293,43 +95,22 @@ class FusedSensingChain:
         initial[:n] = truth.v[6:]
         initial[n: n + 3] = rotation.T.dot(twist[3:])
         initial[n + 3: n + 6] = rotation.T.dot(-self.gravity)
-        for index, (foot, frame) in enumerate(zip(FOOT_NAMES, (self.left_frame, self.right_frame))):
+        for index, (foot, frame) in enumerate(zip(FOOT_NAMES, self.sole_frames)):
             sole = data.oMf[frame].rotation
             wrench = truth.wrenches[foot]
             initial[n + 6 + 6 * index: n + 9 + 6 * index] = sole.T.dot(wrench[:3])
             initial[n + 9 + 6 * index: n + 12 + 6 * index] = sole.T.dot(wrench[3:])
-        self.filters.reset(initial)
-        pin.framesForwardKinematics(model, self.data, truth.q)
-        self.rotation = np.array(self.data.oMf[self.imu_frame].rotation)  # C order, updated in place
-        self.odometry[:] = 0.0
-        self.odometry[:3] = truth.q[:3]
-        self.odometry[3:6] = truth.v[:3]
-        self.steps = 0
-        self._load_kernels(truth, data)
+        return initial
 
-    def _load_kernels(self, truth: MeasuredState, data: pin.Data) -> None:
-        """Compile or load both kernels now, for this run's argument types, on copies of the chain's state."""
-        model, own = self.model, self.data
-        configuration, velocity = self.base_configuration.copy(), self.base_velocity.copy()
-        workspace = self.workspace.copy()
-        _sensors_and_filters(
-            truth.q[7:], truth.v, pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED),
-            pin.updateFramePlacement(model, data, self.imu_frame).rotation,
-            pin.updateFramePlacement(model, data, self.left_frame).rotation,
-            pin.updateFramePlacement(model, data, self.right_frame).rotation,
-            truth.wrenches["left"], truth.wrenches["right"], self.none, self.none, self.filters.rows.copy(),
-            workspace, configuration, velocity, self.rotation.copy(), self.constants,
-        )
-        pin.forwardKinematics(model, own, configuration, velocity)
-        _odometry_and_outputs(
-            self.rotation.copy(), pin.exp3(self.zero),
-            pin.updateFramePlacement(model, own, self.imu_frame).rotation,
-            pin.getFrameVelocity(model, own, self.imu_frame, pin.LOCAL).angular,
-            pin.updateFramePlacement(model, own, self.left_frame).homogeneous,
-            pin.updateFramePlacement(model, own, self.right_frame).homogeneous,
-            pin.getFrameVelocity(model, own, self.left_frame, pin.LOCAL_WORLD_ALIGNED).linear, self.zero,
-            workspace, configuration, self.odometry.copy(), self.base_rotation.copy(), self.constants,
-        )
+    def reset(self, truth: MeasuredState, data: pin.Data) -> None:
+        """Filters in their steady state of the true initial signals, estimator at the true initial state."""
+        self.filters.reset(self.initial_filter_input(truth, data))
+        pin.framesForwardKinematics(self.model, self.data, truth.q)
+        self.rotation = np.array(self.data.oMf[self.imu_frame].rotation)  # C order (the compiled form updates it in place)
+        self.position = np.array(truth.q[:3], dtype=float)
+        self.velocity = np.array(truth.v[:3], dtype=float)
+        self.anchors = [None] * len(FOOT_NAMES)
+        self.steps = 0
 
     def sense(self, truth: MeasuredState, data: pin.Data, encoder_angles: np.ndarray | None = None) -> MeasuredState:
         """The controller's view of this instant (``data``: the plant's, joint Jacobians at the true q).
@@ -337,50 +118,145 @@ class FusedSensingChain:
         ``encoder_angles`` (32,) rad: what the joint encoders measure when it is not the true link angle
         (the drive side of a flexible joint, ``TalosPlant.encoder_view``); default ``truth.q[7:]``.
         """
-        model, own, n = self.model, self.data, self.n
+        model, n, period = self.model, self.n, self.period
+        sample, filtered = self.sample, self.filtered
+        # Sensors into the filter input. Encoders: noise, quantiser, backward difference.
+        angles = truth.q[7:] if encoder_angles is None else encoder_angles
         position_noise, additive = self.noise.advance()
-        _sensors_and_filters(
-            truth.q[7:] if encoder_angles is None else encoder_angles, truth.v,
-            pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED),
-            pin.updateFramePlacement(model, data, self.imu_frame).rotation,
-            pin.updateFramePlacement(model, data, self.left_frame).rotation,
-            pin.updateFramePlacement(model, data, self.right_frame).rotation,
-            truth.wrenches["left"], truth.wrenches["right"],
-            self.none if position_noise is None else position_noise, self.none if additive is None else additive,
-            self.filters.rows, self.workspace, self.base_configuration, self.base_velocity, self.rotation,
-            self.constants,
-        )
-        exponential = pin.exp3(self.increment)
+        reading = angles + position_noise if position_noise is not None else np.array(angles, dtype=float)
+        if self.resolution != 0.0:
+            reading = self.resolution * np.rint(reading / self.resolution)
+        velocities = sample[:n]
+        if self.previous_reading is None:
+            velocities.fill(0.0)
+        else:
+            np.subtract(reading, self.previous_reading, out=velocities)
+            velocities /= period
+        self.previous_reading = reading
+        # IMU: [w; a - g] (world) to the IMU frame in one product; a from the IMU point's velocity difference.
+        imu_rotation = pin.updateFramePlacement(model, data, self.imu_frame).rotation
+        twist = pin.getFrameJacobian(model, data, self.imu_frame, pin.LOCAL_WORLD_ALIGNED).dot(truth.v)
+        pair = self.imu_pair
+        pair[0] = twist[3:]
+        linear = twist[:3]
+        if self.previous_imu_velocity is None:
+            np.negative(self.gravity, out=pair[1])
+        else:
+            np.subtract(linear, self.previous_imu_velocity, out=pair[1])
+            pair[1] /= period
+            pair[1] -= self.gravity
+        self.previous_imu_velocity = linear
+        np.dot(pair, imu_rotation, out=self.sample_imu)
+        # Ankle F/T: each sole's [f; m] (world) to its sole frame in one product.
+        for index, (foot, frame) in enumerate(zip(FOOT_NAMES, self.sole_frames)):
+            rotation = pin.updateFramePlacement(model, data, frame).rotation
+            np.dot(truth.wrenches[foot].reshape(2, 3), rotation, out=self.sample_wrenches[2 * index: 2 * index + 2])
+        if additive is not None:
+            sample += additive
+        self.filters.step_into(sample, filtered)
+
+        # Estimator, orientation: gyroscope integration with the tilt correction toward the measured gravity.
+        gx, gy, gz = sample[n: n + 3].tolist()
+        fx, fy, fz = filtered[n + 3: n + 6].tolist()
+        magnitude = (fx * fx + fy * fy + fz * fz) ** 0.5
+        if self.tilt_gain > 0.0 and magnitude > 0.0 and abs(magnitude - self.estimator_gravity) < self.gate:
+            ux, uy, uz = self.rotation[2].tolist()  # R^T e_z, the estimated up direction in the IMU frame
+            k = self.tilt_gain / magnitude
+            gx, gy, gz = gx + k * (fy * uz - fz * uy), gy + k * (fz * ux - fx * uz), gz + k * (fx * uy - fy * ux)
+        self.rotation = self.rotation.dot(pin.exp3(np.array((gx * period, gy * period, gz * period))))
         self.steps += 1
         if self.steps % 1000 == 0:  # keep R orthonormal against round-off
-            self.rotation[:] = pin.Quaternion(self.rotation.dot(exponential)).normalized().matrix()
-            exponential = self.identity
-        pin.forwardKinematics(model, own, self.base_configuration, self.base_velocity)
-        filtered, threshold = self.filtered, self.load_threshold
-        left_velocity = (pin.getFrameVelocity(model, own, self.left_frame, pin.LOCAL_WORLD_ALIGNED).linear
-                         if filtered.item(n + 8) > threshold else self.zero)
-        right_velocity = (pin.getFrameVelocity(model, own, self.right_frame, pin.LOCAL_WORLD_ALIGNED).linear
-                          if filtered.item(n + 14) > threshold else self.zero)
-        out = _odometry_and_outputs(
-            self.rotation, exponential,
-            pin.updateFramePlacement(model, own, self.imu_frame).rotation,
-            pin.getFrameVelocity(model, own, self.imu_frame, pin.LOCAL).angular,
-            pin.updateFramePlacement(model, own, self.left_frame).homogeneous,
-            pin.updateFramePlacement(model, own, self.right_frame).homogeneous,
-            left_velocity, right_velocity, self.workspace, self.base_configuration, self.odometry,
-            self.base_rotation, self.constants,
-        )
-        base = self.base_placement
-        base.rotation = self.base_rotation  # a setter: ~3x cheaper than building an SE3 every period
-        out[3:7] = pin.SE3ToXYZQUAT(base)[3:]
-        contact = self.contact_threshold
+            self.rotation = pin.Quaternion(self.rotation).normalized().matrix()
+        # Kinematics with the base at rest at the origin: the joints' own contribution to every velocity.
+        own, q, dq = self.data, self.base_configuration, self.base_velocity
+        q[7:] = reading
+        joint_velocities = filtered[:n]
+        dq[6:] = joint_velocities
+        pin.forwardKinematics(model, own, q, dq)
+        imu_in_base = pin.updateFramePlacement(model, own, self.imu_frame).rotation
+        relative_rate = pin.getFrameVelocity(model, own, self.imu_frame, pin.LOCAL).angular
+        base_rotation = self.rotation.dot(imu_in_base.T)
+        angular = imu_in_base.dot(filtered[n: n + 3] - relative_rate)  # base frame
+        wx, wy, wz = angular.tolist()
+        # Leg odometry from the loaded soles, in floats.
+        predicted = (self.position + base_rotation.dot(self.velocity * period)).tolist()
+        left_normal, right_normal = filtered.item(n + 8), filtered.item(n + 14)
+        weights = (max(left_normal - self.load_threshold, 0.0), max(right_normal - self.load_threshold, 0.0))
+        total = weights[0] + weights[1]
+        soles = []  # (3, 4) per sole: [world <- sole rotation | base -> sole (world)]
+        sx = sy = sz = vx = vy = vz = 0.0
+        for index, frame in enumerate(self.sole_frames):
+            in_base = pin.updateFramePlacement(model, own, frame).homogeneous
+            sole = base_rotation.dot(in_base[:3])
+            soles.append(sole)
+            weight = weights[index]
+            if weight <= 0.0:
+                self.anchors[index] = None
+                continue
+            rx, ry, rz = sole[:, 3].tolist()
+            anchor = self.anchors[index]
+            if anchor is None:
+                anchor = self.anchors[index] = [predicted[0] + rx, predicted[1] + ry, predicted[2] + rz]
+            px, py, pz = in_base[:3, 3].tolist()
+            ox, oy, oz = pin.getFrameVelocity(model, own, frame, pin.LOCAL_WORLD_ALIGNED).linear.tolist()
+            # the base velocity (base frame) that keeps this sole still: v = -(w x r + v_joints)
+            vx -= weight * (ox + (wy * pz - wz * py))
+            vy -= weight * (oy + (wz * px - wx * pz))
+            vz -= weight * (oz + (wx * py - wy * px))
+            sx += weight * (anchor[0] - rx)
+            sy += weight * (anchor[1] - ry)
+            sz += weight * (anchor[2] - rz)
+        if total > 0.0:
+            self.position = np.array((sx / total, sy / total, sz / total))
+            self.velocity = np.array((vx / total, vy / total, vz / total))
+        else:
+            self.position = np.array(predicted)
+        configuration = np.empty(model.nq)
+        configuration[:7] = pin.SE3ToXYZQUAT(pin.SE3(base_rotation, self.position))
+        configuration[7:] = reading
+        velocity = np.empty(model.nv)
+        velocity[:3] = self.velocity
+        velocity[3:6] = angular
+        velocity[6:] = joint_velocities
+
+        # Wrenches to the world at the estimated soles, CoPs, contacts and the ZMP.
+        bx, by, bz = self.position.tolist()
+        wrenches, cops, contacts = {}, {}, {}
+        height = self.zmp_plane_height
+        total_x = total_y = normal = moment_x = moment_y = 0.0
+        for index, foot in enumerate(FOOT_NAMES):
+            sole = soles[index]
+            rotation = sole[:, :3]
+            local = filtered[n + 6 + 6 * index: n + 12 + 6 * index]
+            wrench = np.dot(local.reshape(2, 3), rotation.T).reshape(6)
+            wrenches[foot] = wrench
+            px, py, pz = sole[:, 3].tolist()
+            px, py, pz = px + bx, py + by, pz + bz
+            local_fz = local.item(2)
+            contacts[foot] = local_fz > self.contact_threshold
+            if local_fz >= MIN_NORMAL_FORCE:
+                cop = rotation.dot((-local.item(4) / local_fz, local.item(3) / local_fz, 0.0))
+                cop += (px, py, pz)
+                cops[foot] = cop
+            else:
+                cops[foot] = np.array(NAN3)
+            wfx, wfy, wfz, wmx, wmy, _ = wrench.tolist()
+            total_x += wfx
+            total_y += wfy
+            normal += wfz
+            moment_x += wmx + py * wfz - pz * wfy
+            moment_y += wmy + pz * wfx - px * wfz
+        if normal > MIN_NORMAL_FORCE:
+            zmp = np.array(((height * total_x - moment_y) / normal, (height * total_y + moment_x) / normal, height))
+        else:
+            zmp = np.array(NAN3)
         return MeasuredState(
             time=truth.time,
-            q=out[Q],
-            v=out[V],
-            wrenches={"left": out[WRENCH[0]], "right": out[WRENCH[1]]},
-            centres_of_pressure={"left": out[COP[0]], "right": out[COP[1]]},
-            zmp=out[ZMP],
-            contacts={"left": filtered.item(n + 8) > contact, "right": filtered.item(n + 14) > contact},
+            q=configuration,
+            v=velocity,
+            wrenches=wrenches,
+            centres_of_pressure=cops,
+            zmp=zmp,
+            contacts=contacts,
             applied_torques=truth.applied_torques,
         )

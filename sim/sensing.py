@@ -27,7 +27,12 @@ Nested setting names (``--set sensing.NAME=VALUE``): ``estimate``,
 ``gyroscope.{noise,bias_random_walk,initial_bias}``, ``accelerometer.{...}``,
 ``force_torque.{force_noise,moment_noise,offset}``,
 ``{joint_velocity,imu,wrench}_filter.{cutoff,order,enabled}``,
-``estimator.{tilt_gain,tilt_gate,load_threshold,gravity}``.
+``estimator.{tilt_gain,tilt_gate,load_threshold,gravity}``, ``compiled``.
+
+The closed loop runs the chain fused (``sim.fused_sensing``, numpy; the default)
+or, with ``compiled``, as a numba kernel (``sim.compiled_sensing``: faster, and
+~135 MiB more resident memory for numba and llvmlite); both equal
+``SensingChain`` here, the clear reference form, to round-off.
 """
 
 from __future__ import annotations
@@ -77,6 +82,9 @@ class SensingSettings:
     imu_filter: LowPassSettings = field(default_factory=LowPassSettings)
     wrench_filter: LowPassSettings = field(default_factory=LowPassSettings)
     estimator: EstimatorSettings = field(default_factory=EstimatorSettings)
+    # True: the chain runs as sim.compiled_sensing's numba kernel (faster, ~135 MiB more resident memory);
+    # False: sim.fused_sensing's numpy form. The same results to round-off.
+    compiled: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.estimate, bool):
@@ -85,6 +93,10 @@ class SensingSettings:
             raise SensingSettingError(f"sensing.latency must be an integer >= 0 (control periods), got {self.latency!r}")
         if not (isinstance(self.seed, int) and not isinstance(self.seed, bool) and self.seed >= 0):
             raise SensingSettingError(f"sensing.seed must be an integer >= 0, got {self.seed!r}")
+        if not isinstance(self.compiled, bool):
+            raise SensingSettingError(f"sensing.compiled must be true or false, got {self.compiled!r}")
+        if self.compiled and not self.estimate:
+            raise SensingSettingError("sensing.compiled has no effect unless sensing.estimate is true")
         if not self.estimate:
             for name in ("encoder", "gyroscope", "accelerometer", "force_torque", "joint_velocity_filter",
                          "imu_filter", "wrench_filter", "estimator"):

@@ -1,4 +1,7 @@
-"""The fused (compiled) sensing chain equals the clear one (sim.sensing.SensingChain) to round-off.
+"""Both fused sensing chains, numpy (sim.fused_sensing) and numba (sim.compiled_sensing), equal the clear
+one (sim.sensing.SensingChain) to round-off: 1e-12 on q, CoPs and ZMP, 1e-12 (1 + max |v|) on v, 1e-10 N on
+the wrenches (forces of ~1e3 N), the contact flags exactly. Reached on this stream: numpy 4e-16 (q),
+3e-15 (v), 1e-13 N (wrenches); numba 5e-15, 3e-15, 4e-12 N.
 
 Both chains are fed, in lockstep, one stream of a moving robot: joints and base swinging
 (the IMU's specific force leaves the tilt gate and comes back), the right sole unloading
@@ -15,6 +18,7 @@ import pytest
 
 from control.measurement import MeasuredState
 from robot.talos import FOOT_NAMES, load_talos
+from sim.compiled_sensing import CompiledSensingChain
 from sim.fused_sensing import FusedSensingChain
 from sim.sensing import SENSING_PROFILES, SensingChain
 from sim.sensors import EncoderSettings
@@ -24,6 +28,7 @@ from sim.standing_stance import flat_ground_stance
 PERIOD = 1.0e-3
 GRAVITY = np.array([0.0, 0.0, -9.81])
 STEPS = 1300
+FORMS = pytest.mark.parametrize("form", [FusedSensingChain, CompiledSensingChain], ids=["numpy", "numba"])
 
 
 @pytest.fixture(scope="module")
@@ -62,9 +67,9 @@ def stream(robot):
     return items
 
 
-def lockstep(robot, stream, settings, noise_block=1000):
+def lockstep(robot, stream, settings, form, noise_block=1000):
     clear = SensingChain(robot, settings, PERIOD, GRAVITY, 1.0)
-    fused = FusedSensingChain(robot, settings, PERIOD, GRAVITY, 1.0, noise_block=noise_block)
+    fused = form(robot, settings, PERIOD, GRAVITY, 1.0, noise_block=noise_block)
     clear.reset(*stream[0])
     fused.reset(*stream[0])
     for truth, data in stream:
@@ -81,11 +86,12 @@ CUSTOM = dataclasses.replace(  # every kernel branch the profiles leave out
 )
 
 
+@FORMS
 @pytest.mark.parametrize("settings", [SENSING_PROFILES["estimated"], SENSING_PROFILES["noisy"], CUSTOM],
                          ids=["estimated", "noisy", "custom"])
-def test_the_fused_chain_equals_the_clear_chain(robot, stream, settings):
+def test_the_fused_chain_equals_the_clear_chain(robot, stream, settings, form):
     unloaded = flight = 0
-    for chain, clear, fused in lockstep(robot, stream, settings, noise_block=97):
+    for chain, clear, fused in lockstep(robot, stream, settings, form, noise_block=97):
         scale = 1.0 + np.abs(clear.v).max()
         np.testing.assert_allclose(fused.q, clear.q, rtol=0, atol=1e-12)
         np.testing.assert_allclose(fused.v, clear.v, rtol=0, atol=1e-12 * scale)
@@ -101,10 +107,11 @@ def test_the_fused_chain_equals_the_clear_chain(robot, stream, settings):
     assert unloaded > 100 and flight > 10  # the stream reached the odometry branches it is meant to
 
 
-def test_encoder_angles_apart_from_the_truth_reach_both_chains_alike(robot, stream):
+@FORMS
+def test_encoder_angles_apart_from_the_truth_reach_both_chains_alike(robot, stream, form):
     """A flexible joint's encoder reads its drive side (``encoder_angles``), not the link angle."""
     clear = SensingChain(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
-    fused = FusedSensingChain(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
+    fused = form(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
     clear.reset(*stream[0])
     fused.reset(*stream[0])
     for step, (truth, data) in enumerate(stream[:300]):
@@ -127,18 +134,20 @@ def test_the_estimated_profile_passes_through_the_tilt_gate(robot, stream):
     assert 20 < sum(inside[1:]) < len(inside) - 20
 
 
-def test_a_seed_reproduces_the_fused_chain_bit_for_bit(robot, stream):
+@FORMS
+def test_a_seed_reproduces_the_fused_chain_bit_for_bit(robot, stream, form):
     runs = []
     for _ in range(2):
-        fused = FusedSensingChain(robot, SENSING_PROFILES["noisy"], PERIOD, GRAVITY, 1.0)
+        fused = form(robot, SENSING_PROFILES["noisy"], PERIOD, GRAVITY, 1.0)
         fused.reset(*stream[0])
         runs.append(np.array([np.concatenate([s.q, s.v, s.zmp]) for s in (fused.sense(*item) for item in stream[:300])]))
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-def test_outputs_are_fresh_arrays_every_period(robot, stream):
+@FORMS
+def test_outputs_are_fresh_arrays_every_period(robot, stream, form):
     """The controller may keep what it was given: the next period must not overwrite it."""
-    fused = FusedSensingChain(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
+    fused = form(robot, SENSING_PROFILES["estimated"], PERIOD, GRAVITY, 1.0)
     fused.reset(*stream[0])
     first = fused.sense(*stream[1])
     kept = first.q.copy(), first.wrenches["left"].copy()
