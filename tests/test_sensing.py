@@ -2,6 +2,7 @@
 noisy encoders against its analytic value, latency, seeded reproducibility and the ideal default path."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -165,3 +166,47 @@ def test_a_seed_reproduces_a_noisy_run_bit_for_bit(robot, stance):
         np.testing.assert_array_equal(first[name], again[name])
     assert not np.array_equal(first["estimated_v"][:-1], other["estimated_v"][:-1])
     assert first.metadata["sensing_profile"] == "custom" and first.metadata["sensing"]["seed"] == 5
+
+
+def test_compiled_is_a_flag_of_the_estimate_path_named_when_wrong():
+    assert not SENSING_PROFILES["estimated"].compiled
+    assert replace_setting(SENSING_PROFILES["estimated"], "compiled", True).compiled
+    with pytest.raises(SensingSettingError, match="sensing.compiled must be true or false"):
+        replace_setting(SENSING_PROFILES["estimated"], "compiled", 1)
+    with pytest.raises(SensingSettingError, match="sensing.compiled has no effect"):
+        SensingSettings(compiled=True)
+
+
+IMPORTS_PER_SENSING = """
+import dataclasses, sys
+from control.registry import make_controller
+from planning.standing_reference import standing_reference
+from robot.talos import load_talos
+from sim.closed_loop import ClosedLoopSettings, run_closed_loop
+from sim.sensing import SENSING_PROFILES
+from sim.standing_stance import flat_ground_stance
+
+robot = load_talos()
+stance = flat_ground_stance(robot)
+reference = standing_reference(robot, stance.q, 0.01, 1e-3, scenario="standing")
+watched = ("numba", "llvmlite", "sim.fused_sensing", "sim.compiled_sensing")
+for sensing in (SENSING_PROFILES["ideal"], SENSING_PROFILES["estimated"],
+                dataclasses.replace(SENSING_PROFILES["estimated"], compiled=True)):
+    run_closed_loop(stance.scenario(), reference, make_controller("stand", robot, mode="torque"),
+                    ClosedLoopSettings(sensing=sensing, duration=0.01), robot=robot)
+    print(" ".join(name for name in watched if name in sys.modules))
+"""
+
+
+def test_the_default_estimate_run_never_imports_numba():
+    """ideal: neither fused form; estimated: the numpy form only; sensing.compiled: numba (a fresh process)."""
+    import os
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-c", IMPORTS_PER_SENSING], capture_output=True, text=True, check=True,
+                            env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}, timeout=600)
+    ideal, estimated, compiled = result.stdout.splitlines()[-3:]
+    assert ideal == ""
+    assert estimated == "sim.fused_sensing"
+    assert compiled == "numba llvmlite sim.fused_sensing sim.compiled_sensing"
