@@ -1,21 +1,26 @@
-"""Sensing and estimation cost per control period, and the memory of a run with and without it.
+"""Sensing and estimation cost per control period, and the memory of a run with each form of the chain.
+
+The three forms of one chain (equal to round-off, ``tests/test_fused_sensing.py``): the clear
+``SensingChain`` (``sim.sensing``, one object per sensor), the fused ``FusedSensingChain``
+(``sim.fused_sensing``, numpy; the closed loop's default) and the ``CompiledSensingChain``
+(``sim.compiled_sensing``, numba kernel; ``--set sensing.compiled=true``).
 
 Part 1 (this process): one ``sense`` call (encoders, IMU, F/T, the 50-channel
-Butterworth bank, base estimator, wrenches back to the world, CoPs and ZMP) of the
-closed loop's ``FusedSensingChain`` (``sim.fused_sensing``, numba kernel) and of the
-clear ``SensingChain`` it equals (``sim.sensing``), on a consistent standing
-measurement (both soles loaded), for the ``estimated`` and ``noisy`` profiles, beside
-the plant's own ``TalosPlant.measure`` (the ground-truth sensing every run pays):
-medians of 7 batches of 1000 calls, the batches of all five interleaved, in wall ms
-and in thread CPU ms (what a dedicated core would take on a shared machine), and the
-CPU ratio to ``measure``. Issue #13's goal: under 0.05 ms a period. Also the fused
-kernel's start-up in this fresh process (import numba, load or compile the kernel).
+Butterworth bank, base estimator, wrenches back to the world, CoPs and ZMP) of each
+form on a consistent standing measurement (both soles loaded), for the ``estimated``
+and ``noisy`` profiles, beside the plant's own ``TalosPlant.measure`` (the
+ground-truth sensing every run pays): medians of 7 batches of 1000 calls, the batches
+of all seven interleaved, in wall ms and in thread CPU ms (what a dedicated core
+would take on a shared machine), and the CPU ratio to ``measure``. Issue #13's goal:
+under 0.05 ms a period. Also the compiled kernel's start-up in this process (import
+numba, load or compile the kernel).
 
-Part 2 (child processes): a 2 s walk20 run of TSID torque with ``ideal`` and
-with ``estimated`` sensing, the latter with the clear chain (main's, without numba) and with the fused one: the sensing chain's wall and thread CPU ms per period
-measured in the loop (``sensing_wall_time``, ``sensing_cpu_time``; means over the run,
-cold caches between periods) and the median call's thread CPU, the Python side per period and the peak resident memory
-(MiB) of each run.
+Part 2 (one child process per run, one after the other): a 2 s walk20 run of TSID
+torque with ``ideal`` sensing and with ``estimated`` sensing through each form: the
+chain's wall and thread CPU ms per period measured in the loop (``sensing_wall_time``,
+``sensing_cpu_time``; means over the run, cold caches between periods), the median
+call's thread CPU, the Python side per period and the peak resident memory (MiB) of
+each run (issue #13: memory unchanged).
 """
 
 from __future__ import annotations
@@ -56,6 +61,7 @@ def per_call_costs() -> tuple[dict[str, tuple[float, float]], str]:
     from planning.standing_reference import standing_reference  # noqa: F401 - the plant's usual stack
     from robot.constants import GRAVITY_VECTOR
     from robot.talos import load_talos
+    from sim.fused_sensing import FusedSensingChain
     from sim.plant import TalosPlant
     from sim.sensing import SENSING_PROFILES, SensingChain
     from sim.standing_stance import flat_ground_stance
@@ -67,22 +73,23 @@ def per_call_costs() -> tuple[dict[str, tuple[float, float]], str]:
     for foot, force in (("left", 440.0), ("right", 445.0)):  # loaded soles, as when standing
         rotation = plant.data.oMf[robot.feet[foot].sole_frame_id].rotation
         truth.wrenches[foot] = np.concatenate([rotation @ [0.0, 0.0, force], np.zeros(3)])
-    cached = any(Path(__file__).resolve().parents[1].glob("sim/__pycache__/fused_sensing.*.nbi"))
+    cached = any(Path(__file__).resolve().parents[1].glob("sim/__pycache__/compiled_sensing.*.nbi"))
     start, start_cpu = time.perf_counter(), time.thread_time()
-    from sim.fused_sensing import FusedSensingChain
+    from sim.compiled_sensing import CompiledSensingChain
 
-    first = FusedSensingChain(robot, SENSING_PROFILES["noisy"], 1e-3, GRAVITY_VECTOR, 1.0)
+    first = CompiledSensingChain(robot, SENSING_PROFILES["noisy"], 1e-3, GRAVITY_VECTOR, 1.0)
     first.reset(truth, plant.data)
     first.sense(truth, plant.data)
-    startup = (f"fused kernel start-up in this fresh process (import numba, "
+    startup = (f"compiled kernel start-up in this process (import numba, "
                f"{'load the cached kernel' if cached else 'compile the kernel: no cache yet'}): "
                f"{time.perf_counter() - start:.2f} s wall, {time.thread_time() - start_cpu:.2f} s CPU")
+    forms = {"clear": SensingChain, "fused numpy": FusedSensingChain, "compiled numba": CompiledSensingChain}
     functions = {"plant measure (truth)": lambda: plant.measure(0.0)}
     for name in ("estimated", "noisy"):
-        for label, chain_type in (("clear", SensingChain), ("fused", FusedSensingChain)):
+        for label, chain_type in forms.items():
             chain = chain_type(robot, SENSING_PROFILES[name], 1e-3, GRAVITY_VECTOR, 1.0)
             chain.reset(truth, plant.data)
-            functions[f"{label} chain ({name})"] = (lambda chain=chain: chain.sense(truth, plant.data))
+            functions[f"{label} ({name})"] = (lambda chain=chain: chain.sense(truth, plant.data))
     return _median_ms(functions), startup
 
 
@@ -99,7 +106,7 @@ def _timed(chain_type, calls: list):
     return TimedChain
 
 
-def _one_run(sensing: str, chain: str = "fused") -> dict:
+def _one_run(sensing: str, form: str) -> dict:
     import sys
     import types
 
@@ -107,24 +114,31 @@ def _one_run(sensing: str, chain: str = "fused") -> dict:
     from sim.sensing import SensingChain, sensing_profile
 
     calls = []  # thread CPU (ns) of every sense call in the loop
-    if sensing_profile(sensing).estimate and chain == "fused":
+    overrides = {}
+    if sensing_profile(sensing).estimate and form == "compiled":
+        import sim.compiled_sensing
+
+        sim.compiled_sensing.CompiledSensingChain = _timed(sim.compiled_sensing.CompiledSensingChain, calls)
+        overrides["sensing.compiled"] = True
+    elif sensing_profile(sensing).estimate and form == "fused":
         import sim.fused_sensing
 
         sim.fused_sensing.FusedSensingChain = _timed(sim.fused_sensing.FusedSensingChain, calls)  # this child only
-    elif sensing_profile(sensing).estimate:  # the clear chain, without importing numba (its memory is measured)
+    elif sensing_profile(sensing).estimate:  # the clear chain in the loop's place (its memory is measured)
         module = types.ModuleType("sim.fused_sensing")
         module.FusedSensingChain = _timed(SensingChain, calls)
         sys.modules["sim.fused_sensing"] = module
-    log = simulate("walk20", "tsid-torque", progress=False, duration=RUN_DURATION, sensing=sensing)
+    log = simulate("walk20", "tsid-torque", progress=False, duration=RUN_DURATION, sensing=sensing, **overrides)
     metadata = dict(log.metadata)
     metadata["peak_rss_mib"] = peak_resident_mib()
     metadata["sense_cpu_median_ms"] = statistics.median(calls) / 1e6 if calls else 0.0
+    metadata["numba_loaded"] = "numba" in sys.modules
     return metadata
 
 
-def run_costs(sensing: str, chain: str = "fused") -> dict:
+def run_costs(sensing: str, form: str = "fused") -> dict:
     with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(_one_run, (sensing, chain))
+        return pool.apply(_one_run, (sensing, form))
 
 
 def main() -> None:
@@ -135,29 +149,32 @@ def main() -> None:
     for name, (wall, cpu) in costs.items():
         print(f"{name:<28} {wall:9.4f} {cpu:9.4f}  {cpu / truth[1]:15.2f}")
     for name in ("estimated", "noisy"):
-        clear, fused = costs[f"clear chain ({name})"][1], costs[f"fused chain ({name})"][1]
-        print(f"fused / clear ({name}): {fused / clear:.3f} (CPU); goal 0.05 ms: "
-              f"{'met' if fused < 0.05 else 'not met'}")
+        clear = costs[f"clear ({name})"][1]
+        for label in ("fused numpy", "compiled numba"):
+            cpu = costs[f"{label} ({name})"][1]
+            print(f"{label} / clear ({name}): {cpu / clear:.3f} (CPU); goal 0.05 ms: "
+                  f"{'met' if cpu < 0.05 else f'not met (x{cpu / 0.05:.1f})'}")
     print(startup)
-    print(f"\nwalk20 / tsid-torque, {RUN_DURATION:.0f} s runs (child processes)")
-    header = (f"{'sensing':<18} {'status':<10} {'sensing ms':>10} {'sensing CPU':>11} {'median CPU':>10} "
-              f"{'python ms':>9} {'RTF':>5} {'RSS MiB':>7}")
+    print(f"\nwalk20 / tsid-torque, {RUN_DURATION:.0f} s runs (one child process each, one after the other)")
+    header = (f"{'sensing':<26} {'status':<10} {'sensing ms':>10} {'sensing CPU':>11} {'median CPU':>10} "
+              f"{'python ms':>9} {'RTF':>5} {'RSS MiB':>7} {'numba':>5}")
     print(header)
     print("-" * len(header))
-    for label, sensing, chain in (("ideal", "ideal", "-"), ("estimated (clear)", "estimated", "clear"),
-                                  ("estimated (fused)", "estimated", "fused")):
-        m = run_costs(sensing, chain)
+    for label, sensing, form in (("ideal", "ideal", "-"), ("estimated, clear", "estimated", "clear"),
+                                 ("estimated, fused numpy", "estimated", "fused"),
+                                 ("estimated, compiled numba", "estimated", "compiled")):
+        m = run_costs(sensing, form)
         periods = max(m["simulated_time"] / m["control_period"], 1.0)
         print(
-            f"{label:<18} {m['status']:<10} {1e3 * m.get('sensing_wall_time', 0.0) / periods:10.4f} "
+            f"{label:<26} {m['status']:<10} {1e3 * m.get('sensing_wall_time', 0.0) / periods:10.4f} "
             f"{1e3 * m.get('sensing_cpu_time', 0.0) / periods:11.4f} {m['sense_cpu_median_ms']:10.4f} "
             f"{1e3 * (m['python_wall_time'] - m['controller_wall_time']) / periods:9.4f} "
-            f"{m['real_time_factor']:5.2f} {m['peak_rss_mib']:7.0f}",
+            f"{m['real_time_factor']:5.2f} {m['peak_rss_mib']:7.0f} {'yes' if m['numba_loaded'] else 'no':>5}",
             flush=True,
         )
     print("sensing ms / CPU: the sensing chain's wall / thread CPU time per 1 ms period in the loop (mean); median CPU: "
-          "the median sense call's thread CPU in the loop; python ms: the Python side besides the controller; RSS: peak resident memory of "
-          "one run")
+          "the median sense call's thread CPU in the loop; python ms: the Python side besides the controller; RSS: peak "
+          "resident memory of one run; numba: whether the run's process imported it")
     print(f"load at the end {' '.join(f'{x:.1f}' for x in os.getloadavg())}")
 
 
