@@ -4,7 +4,7 @@
   applied exactly as commanded, rigid drives, no friction, the project's sole contact);
   ``profile_settings("ideal") == ClosedLoopSettings()`` exactly.
 - ``paper``: what the paper's Gazebo simulation had: the discrete 1 kHz joint PID of the
-  TALOS Gazebo plugin (``sim.joint_servo``), the TALOS Gazebo foot contact (1e6 N/m,
+  TALOS Gazebo plugin (``sim.joint_servo``; the legs' D calibrated, ``PAPER_LEG_GAINS``), the TALOS Gazebo foot contact (1e6 N/m,
   100 N s/m per contact point, mu 1.0), torques applied as commanded, the URDF's joint
   damping and placeholder rotor inertia (0.1 kg m^2; see ``URDF_ARMATURE``), an integrator
   that annihilates the stiff modes as Gazebo's ODE does (rho_inf = 0), the controllers
@@ -26,6 +26,7 @@ from dataclasses import dataclass, replace
 from sim.closed_loop import ClosedLoopSettings
 from sim.hip_flexibility import HipFlexibility
 from sim.joint_friction import JointFriction
+from sim.joint_servo import PIDGains
 from sim.plant import PlantSettings
 from sim.rotor_inertia import PLACEHOLDER_ARMATURE, RotorInertia
 from sim.sensing import sensing_profile
@@ -67,8 +68,14 @@ URDF_DAMPING = JointFriction(
 # URDF's own rotor parameters (1e-5 kg m^2 behind 100:1, armature 0.1 kg m^2, which the project zeroes)
 # give D T / I = 0.36 and are used here (known to the controllers, as pinocchio's model.armature).
 URDF_ARMATURE = RotorInertia(enabled=True, uniform_armature=PLACEHOLDER_ARMATURE)
+# The one calibrated value: the legs' D. With the launch files' 40 N m s/rad (sim.joint_servo.LEG_STIFF_GAINS) the
+# legs ring under TSID position on the stairs (ZMP error growing through the last swings) and it falls at 16.9 s
+# (22.3 s reading the truth), where the paper's Gazebo walked; with 120 it completes (both sensings), still stable on
+# the lightest joint (D T / I = 120e-3 / 0.1 = 1.2 < 2). `--set pid.leg=20000,40,5,10` runs the launch files' set.
+PAPER_LEG_GAINS = (2.0e4, 120.0, 5.0, 10.0)
 PAPER_PLANT = PlantSettings(
-    servo_model="discrete_pid", contact=PAPER_CONTACT, friction=URDF_DAMPING, rotor=URDF_ARMATURE, spectral_radius=0.0
+    servo_model="discrete_pid", pid=PIDGains(leg=PAPER_LEG_GAINS), contact=PAPER_CONTACT, friction=URDF_DAMPING,
+    rotor=URDF_ARMATURE, spectral_radius=0.0,
 )
 TALOS_PLANT = replace(
     PAPER_PLANT,

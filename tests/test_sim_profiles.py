@@ -18,7 +18,7 @@ def test_ideal_is_the_default_settings_exactly():
 
 def test_paper_and_talos_carry_their_models():
     paper, talos = profile_settings("paper").plant, profile_settings("talos").plant
-    assert paper.servo_model == "discrete_pid" and paper.pid.leg == (2.0e4, 40.0, 5.0, 10.0)
+    assert paper.servo_model == "discrete_pid" and paper.pid.leg == (2.0e4, 120.0, 5.0, 10.0)
     assert (paper.contact.sphere_stiffness, paper.contact.sphere_damping, paper.contact.friction) == (1e6, 100.0, 1.0)
     assert not paper.torque_loop.enabled and paper.rotor.uniform_armature == 0.1 and paper.friction.leg == (0.0, 0.0)
     assert talos.rotor.enabled and talos.friction.enabled and talos.torque_loop.enabled
