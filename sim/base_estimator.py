@@ -164,12 +164,21 @@ class BaseEstimator:
             self.position = predicted
         for sole in soles:
             sole.position = sole.position + self.position
-        configuration = np.empty(model.nq)
-        # position and quaternion through SE3 (pinocchio's Quaternion(R) costs ~4x more in the loop)
-        configuration[:7] = pin.SE3ToXYZQUAT(pin.SE3(base_rotation, self.position))
-        configuration[7:] = joint_positions
-        velocity = np.empty(model.nv)
-        velocity[:3] = self.velocity
-        velocity[3:6] = angular
-        velocity[6:] = joint_velocities
+        configuration, velocity = floating_base_state(model, base_rotation, self.position, joint_positions,
+                                                      self.velocity, angular, joint_velocities)
         return configuration, velocity, soles
+
+
+def floating_base_state(model: pin.Model, base_rotation: np.ndarray, base_position: np.ndarray,
+                        joint_positions: np.ndarray, linear_velocity: np.ndarray, angular_velocity: np.ndarray,
+                        joint_velocities: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(q, v), new arrays: base position (world) and quaternion, joints; base linear and angular velocity (base frame), joints."""
+    configuration = np.empty(model.nq)
+    # position and quaternion through SE3 (pinocchio's Quaternion(R) costs ~4x more in the loop)
+    configuration[:7] = pin.SE3ToXYZQUAT(pin.SE3(base_rotation, base_position))
+    configuration[7:] = joint_positions
+    velocity = np.empty(model.nv)
+    velocity[:3] = linear_velocity
+    velocity[3:6] = angular_velocity
+    velocity[6:] = joint_velocities
+    return configuration, velocity

@@ -39,8 +39,12 @@ import pinocchio as pin
 from control.measurement import MeasuredState
 from planning.zmp import MIN_NORMAL_FORCE
 from robot.talos import RobotDescription
-from sim.fused_sensing import FusedSensingChain
+from sim.fused_sensing import ZMP_SUMS_START, FusedSensingChain, add_to_zmp_sums, zmp_from_sums
 from sim.sensing import SensingSettings
+
+# the numpy form's plain-float ZMP helpers, compiled for the kernel
+_add_to_zmp_sums = numba.njit(cache=True)(add_to_zmp_sums)
+_zmp_from_sums = numba.njit(cache=True)(zmp_from_sums)
 
 # Layout of the kernel's output: the MeasuredState fields are views of one array per period.
 Q, V = slice(0, 39), slice(39, 77)
@@ -198,7 +202,7 @@ def _odometry_and_outputs(rotation, exponential, imu_in_base, relative_rate, lef
     for i in range(3):
         out[i] = odometry[i]
         out[39 + i] = odometry[3 + i]
-    total_x = total_y = normal = moment_x = moment_y = 0.0
+    sums = ZMP_SUMS_START
     for foot in range(2):
         start = n + 6 + 6 * foot
         place = 77 + 6 * foot
@@ -219,18 +223,9 @@ def _odometry_and_outputs(rotation, exponential, imu_in_base, relative_rate, lef
             out[cop + 2] = pz + soles[foot, 2, 0] * lx + soles[foot, 2, 1] * ly
         else:
             out[cop] = out[cop + 1] = out[cop + 2] = np.nan
-        wfx, wfy, wfz, wmx, wmy = out[place], out[place + 1], out[place + 2], out[place + 3], out[place + 4]
-        total_x += wfx
-        total_y += wfy
-        normal += wfz
-        moment_x += wmx + py * wfz - pz * wfy
-        moment_y += wmy + pz * wfx - px * wfz
-    if normal > min_normal_force:
-        out[95] = (zmp_height * total_x - moment_y) / normal
-        out[96] = (zmp_height * total_y + moment_x) / normal
-        out[97] = zmp_height
-    else:
-        out[95] = out[96] = out[97] = np.nan
+        sums = _add_to_zmp_sums(sums, px, py, pz, out[place], out[place + 1], out[place + 2], out[place + 3],
+                                out[place + 4])
+    out[95], out[96], out[97] = _zmp_from_sums(sums, zmp_height, min_normal_force)
     return out
 
 

@@ -34,12 +34,32 @@ import pinocchio as pin
 from control.measurement import MeasuredState
 from planning.zmp import MIN_NORMAL_FORCE
 from robot.talos import FOOT_NAMES, RobotDescription
-from sim.base_estimator import IMU_FRAME
+from sim.base_estimator import IMU_FRAME, floating_base_state
 from sim.sensing import SensingSettings
 from sim.sensors import SensorNoise
 from sim.signal_filters import FilterBank
 
 NAN3 = (float("nan"),) * 3
+
+
+ZMP_SUMS_START = (0.0, 0.0, 0.0, 0.0, 0.0)  # (sum f_x, sum f_y, sum f_z, sum m_x, sum m_y)
+
+
+def add_to_zmp_sums(sums: tuple, px: float, py: float, pz: float, fx: float, fy: float, fz: float, mx: float,
+                    my: float) -> tuple:
+    """``sums`` (``ZMP_SUMS_START``'s layout) plus one sole wrench (world: N, N m about the world origin from
+    the wrench at the sole ``p``); plain floats, so ``sim.compiled_sensing`` compiles this same function."""
+    total_x, total_y, normal, moment_x, moment_y = sums
+    return (total_x + fx, total_y + fy, normal + fz, moment_x + (mx + py * fz - pz * fy),
+            moment_y + (my + pz * fx - px * fz))
+
+
+def zmp_from_sums(sums: tuple, height: float, min_normal_force: float) -> tuple:
+    """``planning.zmp``'s ZMP on the plane z = ``height`` (m) from the summed wrenches; NaN without load."""
+    total_x, total_y, normal, moment_x, moment_y = sums
+    if normal > min_normal_force:
+        return (height * total_x - moment_y) / normal, (height * total_y + moment_x) / normal, height
+    return np.nan, np.nan, np.nan
 
 
 class FusedSensingChain:
@@ -211,19 +231,14 @@ class FusedSensingChain:
             self.velocity = np.array((vx / total, vy / total, vz / total))
         else:
             self.position = np.array(predicted)
-        configuration = np.empty(model.nq)
-        configuration[:7] = pin.SE3ToXYZQUAT(pin.SE3(base_rotation, self.position))
-        configuration[7:] = reading
-        velocity = np.empty(model.nv)
-        velocity[:3] = self.velocity
-        velocity[3:6] = angular
-        velocity[6:] = joint_velocities
+        configuration, velocity = floating_base_state(model, base_rotation, self.position, reading, self.velocity,
+                                                      angular, joint_velocities)
 
         # Wrenches to the world at the estimated soles, CoPs, contacts and the ZMP.
         bx, by, bz = self.position.tolist()
         wrenches, cops, contacts = {}, {}, {}
         height = self.zmp_plane_height
-        total_x = total_y = normal = moment_x = moment_y = 0.0
+        sums = ZMP_SUMS_START
         for index, foot in enumerate(FOOT_NAMES):
             sole = soles[index]
             rotation = sole[:, :3]
@@ -241,15 +256,8 @@ class FusedSensingChain:
             else:
                 cops[foot] = np.array(NAN3)
             wfx, wfy, wfz, wmx, wmy, _ = wrench.tolist()
-            total_x += wfx
-            total_y += wfy
-            normal += wfz
-            moment_x += wmx + py * wfz - pz * wfy
-            moment_y += wmy + pz * wfx - px * wfz
-        if normal > MIN_NORMAL_FORCE:
-            zmp = np.array(((height * total_x - moment_y) / normal, (height * total_y + moment_x) / normal, height))
-        else:
-            zmp = np.array(NAN3)
+            sums = add_to_zmp_sums(sums, px, py, pz, wfx, wfy, wfz, wmx, wmy)
+        zmp = np.array(zmp_from_sums(sums, height, MIN_NORMAL_FORCE))
         return MeasuredState(
             time=truth.time,
             q=configuration,
