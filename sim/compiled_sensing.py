@@ -2,7 +2,7 @@
 
 ``SensingSettings.compiled`` (``--set sensing.compiled=true``) runs this form; the
 default is ``sim.fused_sensing``'s numpy one, because importing numba and llvmlite
-raises a run's peak resident memory by ~135 MiB (``python -m bench sensing``). Same
+raises a run's peak resident memory by ~130 MiB (``python -m bench sensing``). Same
 maths, settings and random draws as ``sim.sensing.SensingChain`` and
 ``sim.fused_sensing.FusedSensingChain`` (its constructor, filter initialisation and
 state, which this class extends); equal to both to round-off

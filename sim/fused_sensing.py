@@ -22,7 +22,7 @@ on q, v, CoPs and ZMP). Per control period ``T``, in operations rather than obje
   ZMP is ``planning.zmp``'s two-wrench formula in floats.
 
 numpy and pinocchio only: an estimate run's memory is that of the clear chain. The
-same chain as a compiled (numba) kernel, faster and ~135 MiB larger, is
+same chain as a compiled (numba) kernel, faster and ~130 MiB larger, is
 ``sim.compiled_sensing`` (``SensingSettings.compiled``).
 """
 

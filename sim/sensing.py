@@ -31,7 +31,7 @@ Nested setting names (``--set sensing.NAME=VALUE``): ``estimate``,
 
 The closed loop runs the chain fused (``sim.fused_sensing``, numpy; the default)
 or, with ``compiled``, as a numba kernel (``sim.compiled_sensing``: faster, and
-~135 MiB more resident memory for numba and llvmlite); both equal
+~130 MiB more resident memory for numba and llvmlite); both equal
 ``SensingChain`` here, the clear reference form, to round-off.
 """
 
@@ -82,7 +82,7 @@ class SensingSettings:
     imu_filter: LowPassSettings = field(default_factory=LowPassSettings)
     wrench_filter: LowPassSettings = field(default_factory=LowPassSettings)
     estimator: EstimatorSettings = field(default_factory=EstimatorSettings)
-    # True: the chain runs as sim.compiled_sensing's numba kernel (faster, ~135 MiB more resident memory);
+    # True: the chain runs as sim.compiled_sensing's numba kernel (faster, ~130 MiB more resident memory);
     # False: sim.fused_sensing's numpy form. The same results to round-off.
     compiled: bool = False
 

@@ -91,7 +91,9 @@ def test_the_ideal_sensing_leaves_the_key_as_it_was_and_each_profile_has_its_own
     assert run_cache.sensing_settings("ideal") is None
     estimated, noisy = run_cache.sensing_settings("estimated"), run_cache.sensing_settings("noisy")
     assert estimated["estimate"] and noisy["encoder"]["position_noise"] == 1e-3
-    keys = {dataclasses.replace(INPUTS, sensing_settings=s).key for s in (estimated, noisy)}
-    assert len(keys) == 2 and INPUTS.key not in keys
+    compiled = {**estimated, "compiled": True}  # the numba form of the same chain: its own key
+    assert estimated["compiled"] is False
+    keys = {dataclasses.replace(INPUTS, sensing_settings=s).key for s in (estimated, noisy, compiled)}
+    assert len(keys) == 3 and INPUTS.key not in keys
     with pytest.raises(RunCacheError, match="unknown sensing profile 'bogus'"):
         run_cache.sensing_settings("bogus")
