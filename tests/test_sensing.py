@@ -152,6 +152,27 @@ def test_latency_delays_the_command_by_whole_periods(robot, stance, latency):
     assert log.metadata["sensing_profile"] == ("ideal" if latency == 0 else "custom")
 
 
+class ViewRecorder(StepCounter):
+    """``StepCounter`` that keeps a copy of every (q, v) it is given."""
+
+    def __init__(self):
+        super().__init__()
+        self.seen = []
+
+    def step(self, time, state, index):
+        self.seen.append(np.concatenate([state.q, state.v]))
+        return super().step(time, state, index)
+
+
+def test_ideal_sensing_hands_the_controller_the_logged_truth_bit_for_bit(robot, stance):
+    reference = standing_reference(robot, stance.q, 0.02, PERIOD, scenario="standing")
+    controller = ViewRecorder()
+    log = run_closed_loop(stance.scenario(), reference, controller, ClosedLoopSettings(duration=0.02), robot=robot)
+    seen = np.array(controller.seen)
+    assert len(seen) == len(log["q"]) - 1 and np.abs(log["v"]).max() > 0.0  # every instant, a moving state
+    np.testing.assert_array_equal(seen, np.hstack([log["q"], log["v"]])[: len(seen)])
+
+
 def noisy_standing(robot, stance, seed):
     reference = standing_reference(robot, stance.q, 0.2, PERIOD, scenario="standing")
     sensing = dataclasses.replace(SENSING_PROFILES["noisy"], seed=seed)
