@@ -8,6 +8,7 @@ from robot import load_talos
 from sim.coordinate_map import pinocchio_to_exudyn, velocity_jacobian
 from sim.exudyn_module import exu
 from sim.multibody_model import add_talos_tree, tree_parameters
+from plant_fixtures import system_mass_matrix
 
 
 def exudyn_dynamics(robot, q, v, tau):
@@ -86,13 +87,7 @@ def test_a_payload_on_the_torso_gives_pinocchios_dynamics_of_the_loaded_model(ra
     mbs = container.AddSystem()
     add_talos_tree(mbs, robot, x, rates, payload_mass=mass, payload_position=position)
     mbs.Assemble()
-    settings = exu.SimulationSettings()
-    settings.solution.file.write = False
-    solver = exu.MainSolverImplicitSecondOrder()
-    solver.InitializeSolver(mbs, settings)
-    solver.ComputeMassMatrix(mbs)
-    exudyn_mass = np.array(solver.GetSystemMassMatrix())
-    solver.FinalizeSolver(mbs, settings)
+    exudyn_mass = system_mass_matrix(mbs)
     expected = pin.crba(loaded, data, q)
     expected = np.triu(expected) + np.triu(expected, 1).T
     jacobian = velocity_jacobian(x)
