@@ -4,11 +4,12 @@
   applied exactly as commanded, rigid drives, no friction, the project's sole contact);
   ``profile_settings("ideal") == ClosedLoopSettings()`` exactly.
 - ``paper``: what the paper's Gazebo simulation had: the discrete 1 kHz joint PID of the
-  TALOS Gazebo plugin (``sim.joint_servo``; the legs' D calibrated, ``PAPER_LEG_GAINS``), the TALOS Gazebo foot contact (1e6 N/m,
-  100 N s/m per contact point, mu 1.0), torques applied as commanded, the URDF's joint
-  damping and placeholder rotor inertia (0.1 kg m^2; see ``URDF_ARMATURE``), an integrator
-  that annihilates the stiff modes as Gazebo's ODE does (rho_inf = 0), the controllers
-  fed by the ``estimated`` sensing profile.
+  TALOS Gazebo plugin (``sim.joint_servo``; the legs' D calibrated, ``PAPER_LEG_GAINS``), the
+  TALOS Gazebo foot contact (1e6 N/m, 100 N s/m per contact point, mu 1.0, plus the
+  1e6 N/m x 1 ms = 1000 N s/m that ODE's first-order step adds), torques applied as commanded,
+  the URDF's joint damping and placeholder rotor inertia (0.1 kg m^2; see ``URDF_ARMATURE``),
+  an integrator that annihilates the stiff modes as Gazebo's ODE does (rho_inf = 0), the
+  controllers fed by the ``estimated`` sensing profile.
 - ``talos``: the hardware as far as public data describe it: ``paper`` plus the reflected
   rotor inertia (``sim.rotor_inertia``, known to the controllers), joint friction
   (``sim.joint_friction``), the torque loop (40 Hz first-order low-pass, one sample of
@@ -54,7 +55,15 @@ class Profile:
 
 
 # The TALOS Gazebo description: kp 1e6 N/m, kd 100 N s/m, mu 1.0 per contact point (a sphere here).
-PAPER_CONTACT = ContactParameters(sphere_stiffness=1.0e6, sphere_damping=100.0, friction=1.0)
+GAZEBO_CONTACT_STIFFNESS, GAZEBO_CONTACT_DAMPING, GAZEBO_STEP = 1.0e6, 100.0, 1.0e-3  # N/m, N s/m, s
+# ODE makes them ERP = h kp / (h kp + kd), CFM = 1 / (h kp + kd): the spring-damper evaluated at the step's end
+# (implicit Euler), whose dissipation at the soles' 50-70 Hz equals a damper of kd + kp h = 1100 N s/m. Our
+# generalized-alpha is second-order and adds almost none there, so the contact carries ODE's damping itself.
+PAPER_CONTACT = ContactParameters(
+    sphere_stiffness=GAZEBO_CONTACT_STIFFNESS,
+    sphere_damping=GAZEBO_CONTACT_DAMPING + GAZEBO_CONTACT_STIFFNESS * GAZEBO_STEP,
+    friction=1.0,
+)
 # The URDF's joint damping (N m s/rad), which Gazebo applies as viscous joint friction; no Coulomb part.
 URDF_DAMPING = JointFriction(
     enabled=True, leg=(0.0, 0.0), torso=(0.0, 0.0), arm=(0.0, 1.0), wrist=(0.0, 1.0), gripper=(0.0, 1.0), head=(0.0, 0.5)
