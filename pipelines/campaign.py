@@ -327,7 +327,9 @@ def run_campaign(
                     result.outcomes[spec.name] = outcome
                     future.release()
                     report(
-                        f"campaign: {spec.scenario}/{spec.controller} {outcome.status} in {outcome.wall_time:.0f} s"
+                        f"campaign: {spec.scenario}/{spec.controller}"
+                        + (f" on {spec.profile}" if spec.profile != "ideal" else "")
+                        + f" {outcome.status} in {outcome.wall_time:.0f} s"
                         + (f" ({outcome.message})" if outcome.message else "")
                     )
             running = _running_count(client, {future.key for future in runs})
