@@ -129,8 +129,8 @@ def test_joint_bounds_inconsistent_with_the_contacts_are_dropped_for_that_step_a
     class PinnedAnkles:
         """Both ankle rolls pinned at +-200 rad/s^2: no motion keeps the two soles still (a foot impact)."""
 
-        def acceleration_bounds(self, q, v):
-            lower, upper = joint_limits.acceleration_bounds(q, v)
+        def acceleration_bounds(self, q, v, deceleration=None):
+            lower, upper = joint_limits.acceleration_bounds(q, v, deceleration)
             for foot, sign in (("left", 1.0), ("right", -1.0)):
                 index = problem.robot.feet[foot].ankle_velocity_indices[-1] - 6
                 lower[index] = upper[index] = sign * 200.0

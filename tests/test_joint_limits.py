@@ -1,6 +1,7 @@
 """Joint limits: any velocity/acceleration inside the bounds keeps the next state inside the limits."""
 
 import numpy as np
+import pytest
 
 from control.tasks.joint_limits import JointLimitBounds
 from robot.talos import load_talos
@@ -54,3 +55,23 @@ def test_a_joint_at_its_limit_is_not_thrown_back():
     lower, upper = bounds.acceleration_bounds(robot.half_sitting, np.zeros(38))
     gripper = robot.actuated_joint_names.index("gripper_left_joint")
     assert lower[gripper] <= 0.0 <= upper[gripper]
+
+
+def test_the_stop_demand_of_a_joint_past_its_limit_is_capped_by_its_deceleration():
+    """A gripper read 1 mrad past its closed limit, opening away at 0.05 rad/s: stopping it in 1 ms asks 50 rad/s^2."""
+    robot = load_talos()
+    bounds = JointLimitBounds(robot.limits, 0.001)
+    gripper = robot.actuated_joint_names.index("gripper_left_joint")
+    q, v = robot.half_sitting.copy(), np.zeros(38)
+    q[7 + gripper] = robot.limits.position_upper[gripper] + 1e-3
+    v[6 + gripper] = 0.05
+    lower, upper = bounds.acceleration_bounds(q, v)
+    assert upper[gripper] == pytest.approx(-50.0)
+    deceleration = np.full(robot.nv - 6, 10.0)  # 1 N m on 0.1 kg m^2
+    capped_lower, capped_upper = bounds.acceleration_bounds(q, v, deceleration)
+    assert capped_upper[gripper] == pytest.approx(-10.0) and capped_lower[gripper] <= capped_upper[gripper]
+    others = np.arange(robot.nv - 6) != gripper
+    np.testing.assert_array_equal(capped_lower[others], lower[others])
+    # a cap above every stop demand changes no bound, bit for bit
+    for capped, plain in zip(bounds.acceleration_bounds(q, v, np.full(robot.nv - 6, 1e3)), (lower, upper)):
+        np.testing.assert_array_equal(capped, plain)

@@ -15,6 +15,13 @@ the limit and asks a deceleration no joint torque can give, which makes the
 whole TSID QP infeasible. A margin (rad) keeps a small gap to the URDF limits. When the current state is
 already inside the margin (or outside), the bounds are widened so that they never
 demand more than stopping the joint, and the QP stays feasible.
+
+That stop is ``-v/dt``, capped by the deceleration ``a_max`` (rad/s^2) the joint's torque
+limit gives its own inertia, ``tau_max / M_jj``, when the caller passes it: a noisy encoder
+on a joint held at its limit (TALOS's grippers, closed at 0, 1 N m on 0.1 kg m^2) reads
+velocities of tens of mrad/s past the limit, and stopping them within a millisecond asks more
+torque than the joint has, which makes the whole QP infeasible. A cap above the stop changes
+no bound.
 """
 
 from __future__ import annotations
@@ -48,7 +55,10 @@ class JointLimitBounds:
         upper = np.minimum(vmax, (self._position_upper - joints) / self.period)
         return np.minimum(lower, 0.0, out=lower), np.maximum(upper, 0.0, out=upper)
 
-    def acceleration_bounds(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def acceleration_bounds(
+        self, q: np.ndarray, v: np.ndarray, deceleration: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` of the joint rows of ``dv``; ``deceleration`` (rad/s^2) caps the stop demand."""
         limits = self.limits
         joints, rates, dt = q[limits.configuration_columns], v[limits.velocity_columns], self.period
         vmax = self._velocity
@@ -67,6 +77,8 @@ class JointLimitBounds:
         # Never demand more than stopping the joint within one period (a joint at or past its
         # limit, like the grippers closed at 0 in half-sitting, must not be thrown back).
         stop = -rates / dt
+        if deceleration is not None:
+            stop = np.clip(stop, -deceleration, deceleration)
         np.minimum(lower, np.maximum(stop, 0.0), out=lower)
         np.maximum(upper, np.minimum(stop, 0.0), out=upper)
         np.maximum(upper, lower, out=upper)
