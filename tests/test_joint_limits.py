@@ -58,7 +58,7 @@ def test_a_joint_at_its_limit_is_not_thrown_back():
 
 
 def test_the_stop_demand_of_a_joint_past_its_limit_is_capped_by_its_deceleration():
-    """A gripper read 1 mrad past its closed limit, opening away at 0.05 rad/s: stopping it in 1 ms asks 50 rad/s^2."""
+    """A gripper read 1 mrad past its closed limit, moving further past at 0.05 rad/s: stopping it in 1 ms asks 50 rad/s^2."""
     robot = load_talos()
     bounds = JointLimitBounds(robot.limits, 0.001)
     gripper = robot.actuated_joint_names.index("gripper_left_joint")

@@ -185,10 +185,11 @@ class AccelerationFormulation:
         # Joint acceleration bounds and torque limits.
         bounds = layout.bound_rows
         torques = layout.torque_rows
+        limited = torques.stop > torques.start
         # the deceleration each joint's torque limit gives its own inertia caps the joint-limit stop
-        deceleration = self.torque_limits / np.diagonal(M)[self.joints] if torques.stop > torques.start else None
+        deceleration = self.torque_limits / np.diagonal(M)[self.joints] if limited else None
         lower[bounds], upper[bounds] = self.joint_limits.acceleration_bounds(evaluation.q, evaluation.v, deceleration)
-        if torques.stop > torques.start:
+        if limited:
             inequality_matrix[torques, :self.nv] = M[self.joints]
             np.negative(force_map[self.joints], out=inequality_matrix[torques, self.nv:])
             np.subtract(-self.torque_limits, h[self.joints], out=lower[torques])
