@@ -81,3 +81,24 @@ def test_the_final_sample_may_have_no_torque_but_an_earlier_nan_names_its_time(s
     log.channels["applied_torques"][250, 0] = np.inf
     with pytest.raises(MetricError, match="t = 0.250 s"):
         mechanical_work(log)
+
+
+def test_lifting_a_load_is_positive_work_and_lowering_another_is_braking(synthetic_run_log):
+    # Joint 0 lifts 10 kg on a 0.5 m lever from horizontal to vertical (h = 0.5 m) and holds it; joint 1
+    # lowers 4 kg through the same height. Quasi-static torque m g l cos(theta): the motor's positive work
+    # is the lifted load's m g h, the braking work the lowered one's, and E_m their sum.
+    duration, lever = 2.0, 0.5
+    log = synthetic_run_log(duration)
+    t = log.time
+    progress = np.clip(t / 1.0, 0.0, 1.0)  # the lift over the first second, then held
+    theta = 0.5 * np.pi * (3 * progress**2 - 2 * progress**3)  # smooth start and stop
+    rate = 0.5 * np.pi * (6 * progress - 6 * progress**2) * (t <= 1.0)
+    torques, velocity = np.zeros((len(t), 32)), np.zeros((len(t), 38))
+    lifted, lowered = 10.0, 4.0  # kg
+    torques[:, 0], velocity[:, 6] = lifted * GRAVITY * lever * np.cos(theta), rate
+    torques[:, 1], velocity[:, 7] = lowered * GRAVITY * lever * np.cos(np.pi / 2 - theta), -rate
+    log.channels["applied_torques"], log.channels["v"] = torques, velocity
+    work = mechanical_work(log, mass=90.0)
+    height = lever  # sin(pi/2) - sin(0)
+    assert work.positive_mechanical_work == pytest.approx(lifted * GRAVITY * height, rel=2e-3)
+    assert work.mechanical_work == pytest.approx((lifted + lowered) * GRAVITY * height, rel=2e-3)
