@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from pipelines.envelope.axes import Axis
+from pipelines.envelope.flexibility_findings import flexibility_findings
 from pipelines.envelope.limit_search import SuccessCriterion
 from planning.atomic_file import atomic_path, write_text_atomically
 
@@ -157,10 +158,15 @@ def write_report(result: EnvelopeResult, criterion: SuccessCriterion, output: Pa
                          f"{_limit_cell(job)} | {at_text} | {failure_text.replace('|', '/')} | {planner} | "
                          f"{len(search.trials)} |")
         lines.append("")
+    findings = flexibility_findings(jobs)
+    if findings:
+        lines += ["## The paper's section VII on the hip axes", ""]
+        lines += [f"- **{f.verdict}**: {f.claim}. Test: {f.test}. Ours: {f.evidence}." for f in findings] + [""]
     markdown = write_text_atomically(output / "envelope.md", "\n".join(lines) + "\n")
     data = {
         "command": command, "date": stamp, "load": load, "criterion": dataclasses.asdict(criterion),
-        "runs": result.runs, "computed": result.computed, "wall_time": result.wall_time,
+        "runs": result.runs, "computed": result.computed,
+        "findings": [dataclasses.asdict(f) | {"verdict": f.verdict} for f in findings], "wall_time": result.wall_time,
         "run_wall_time": result.run_wall_time, "interrupted": result.interrupted, "searches": [job_summary(j) for j in jobs],
         "axes": {a.name: {"label": a.label, "unit": a.unit, "easy": a.easy, "hard": a.hard,
                           "paper_value": a.paper_value, "paper_prediction": a.paper_prediction} for a in axes},
