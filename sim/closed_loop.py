@@ -5,7 +5,8 @@ the runner senses the plant, evaluates the measured CoM ``c``, its velocity,
 the DCM ``xi = c + c_dot / omega`` and the centroidal angular momentum with
 pinocchio on the measured (q, v), checks for a fall, asks the controller for
 a command at reference sample ``min(k, N - 1)`` and hands it to the plant for
-the period ``[t_k, t_k+1)``. Row k of every channel is that instant.
+the period ``[t_k, t_k+1)``. Row k of every channel is that instant; ``applied_torques`` row k is what
+the drives applied over the period (``sim.plant.joint_drives.APPLIED_TORQUES``), written at t_k+1.
 
 The run ends early, keeping the log so far, on: a fall (``fell``); a ``ControlError``, a non-finite
 command or anything the controller's code raises or returns against the protocol (``controller_error``,
@@ -15,23 +16,21 @@ KeyboardInterrupt (``interrupted``, at the last instant whose state is logged); 
 integrator failure (``integrator_failed``). ``event_time`` is the instant of the event, whose row holds
 the state and no command; a failing ``reset`` leaves a one-row log (the initial state).
 
-``ClosedLoopSettings.sensing`` (``sim.sensing.settings``) chooses what the controller
-reads: the plant's truth (default, ``ideal``) or the estimate of the sensing
-chain (sensors, filters, base estimator; ``sim.sensing.chain``, in numpy or with
-``sensing.compiled`` as numba kernels, the same to round-off), with ``latency`` control periods
-between a measurement and its command acting. The log's q, v, wrenches, CoPs
-and ZMP stay the truth (the metrics judge what the robot really did); the
-estimate is logged beside them as ``estimated_q``, ``estimated_v`` and
-``estimated_zmp``. With hip flexibility (``sim.actuation.hip_flexibility``) the joint
-encoders, in both paths, read the drive side (the joints' own angles, without the springs'
-deflection, ``TalosPlant.encoder_view``), and the deflections are logged as ``hip_deflection``
-(rad; PAL's flexible hips: left pitch, left roll, right pitch, right roll; the coaxial springs: left
-and right roll; only then, so other logs keep their arrays); the controllers' hip
-compensations (``flexibility_compensation``, ``sim.flexibility_compensation``) estimate and offset them. The loop logs what the sensors give (q, v, wrenches,
-CoPs, ZMP, contacts); the CoM, its velocity, the angular momentum and the sole
-placements follow from (q, v) after the loop (``sim.run_channels``), within the run's wall time. Wall
-time is split between the controller, the rest of the Python side (sensing,
-fall checks, logging, derived channels) and Exudyn. The runner times each ``step`` itself (``step_wall_time``,
+``ClosedLoopSettings.sensing`` (``sim.sensing.settings``) chooses what the controller reads: the plant's
+truth (default, ``ideal``) or the estimate of the sensing chain (sensors, filters, base estimator;
+``sim.sensing.chain``, in numpy or with ``sensing.compiled`` as numba kernels, the same to round-off),
+``latency`` periods between a measurement and its command. The log's q, v, wrenches, CoPs and ZMP stay the
+truth (the metrics judge what the robot really did); the estimate is logged beside them as
+``estimated_q``, ``estimated_v`` and ``estimated_zmp``. With hip flexibility
+(``sim.actuation.hip_flexibility``) the joint encoders, in both paths, read the drive side (the joints' own
+angles, without the springs' deflection, ``TalosPlant.encoder_view``), and the deflections are logged as
+``hip_deflection`` (rad; PAL's flexible hips: left pitch, left roll, right pitch, right roll; the coaxial
+springs: left and right roll; only then, so other logs keep their arrays); the controllers' hip
+compensations (``flexibility_compensation``, ``sim.flexibility_compensation``) estimate and offset them.
+The loop logs what the sensors give (q, v, wrenches, CoPs, ZMP, contacts); the CoM, its velocity, the
+angular momentum and the sole placements follow from (q, v) after the loop (``sim.run_channels``), within
+the run's wall time. Wall time is split between the controller, the rest of the Python side (sensing, fall
+checks, logging, derived channels) and Exudyn. The runner times each ``step`` itself (``step_wall_time``,
 ``time.perf_counter``, Table VIII's figure; ``step_cpu_time``, ``time.thread_time``; s), beside the
 controller's own account (``setup_time``, ``solve_time``: ``last_timing``, logged, not trusted).
 """
@@ -57,7 +56,7 @@ from sim.plant.exudyn_module import MODULE_NAME as EXUDYN_MODULE_NAME
 from sim.fall_detection import FallDetector, FallThresholds
 from sim.flexibility_compensation import FlexibilityCompensation, FlexibilityCompensator
 from sim.guarded_controller import STEP_BUDGET_WINDOW, GuardedController, StepBudget
-from sim.plant.talos_plant import PlantError, PlantSettings, TalosPlant
+from sim.plant.talos_plant import APPLIED_TORQUES, PlantError, PlantSettings, TalosPlant
 from sim.run_channels import ChannelRecorder, derived_channels
 from sim.run_log import RunLog
 from sim.sensing.settings import SensingSettings, profile_name
@@ -164,6 +163,9 @@ class _ClosedLoop:
         if not (np.isfinite(state.q).all() and np.isfinite(state.v).all()):
             return self.end("integrator_failed", time, f"t = {time:.3f} s: non-finite state")
         self.recorder.put_sensors(row, state)  # what follows from (q, v) is derived in ``finish``
+        realised = plant.realised_torques(state) if row > 0 else None  # a continuous servo's over the period ended
+        if realised is not None:
+            self.recorder.put(row - 1, "applied_torques", realised)
         if plant.deflection.size:  # hip flexibility: the springs' deflection (rad), only then (default logs unchanged)
             self.recorder.put(row, "hip_deflection", plant.deflection)
         self.recorder.rows = row + 1
@@ -339,8 +341,7 @@ class _ClosedLoop:
             "wall_time": wall_time,
             "simulated_time": simulated,
             "real_time_factor": simulated / wall_time if wall_time > 0 else None,
-            # CPU seconds of this process: the factor a dedicated core would give on a shared machine
-            "cpu_time": cpu_time,
+            "cpu_time": cpu_time,  # CPU s of this process: the factor a dedicated core would give on a shared machine
             "cpu_real_time_factor": simulated / cpu_time if cpu_time > 0 else None,
             "controller_wall_time": self.controller_time,  # the runner's timing of the steps
             "controller_cpu_time": self.controller_cpu_time,  # the same, thread CPU time (s)
@@ -353,6 +354,7 @@ class _ClosedLoop:
             "jacobian_updates": plant.jacobian_updates(),
             "integrator_steps": plant.integrator_steps(),
             "profile": self.settings.profile,
+            "applied_torques": APPLIED_TORQUES,
             "plant_settings": plain(self.settings.plant),
             "fall_thresholds": plain(self.settings.fall),
             "pushes": plain(self.settings.pushes),
@@ -367,8 +369,7 @@ class _ClosedLoop:
         if self.settings.cpu_budget is not None:  # only when set: default run logs keep their bytes
             metadata["cpu_budget"] = self.settings.cpu_budget
         if self.settings.step_budget is not None:
-            metadata["step_budget"] = self.settings.step_budget
-            metadata["step_budget_window"] = STEP_BUDGET_WINDOW
+            metadata.update(step_budget=self.settings.step_budget, step_budget_window=STEP_BUDGET_WINDOW)
         log = RunLog(channels=channels, metadata=metadata)
         log.validate()
         return log

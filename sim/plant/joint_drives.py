@@ -16,6 +16,11 @@ with K (N m/rad), D (N m s/rad) and the offsets set once per period. Per joint:
   damping D_f and a held torque: ``D (v_t - v) - D_f v = (D + D_f) (v_o - v)`` with
   ``v_o = D v_t / (D + D_f)``.
 
+What a continuous servo applied over a period is its PD at the period's end, with the period's
+offsets (``realised_torques``): the tree integrates it implicitly, and the work of that torque on the
+joints' motion closes the energy balance of the plant (``pipelines.evaluation.metrics.energy_balance``);
+the period-start value the servo is computed from is the command's. Held torques are what they are.
+
 The hip springs' stiffness and damping (``sim.plant.plant_builders.HipSprings``) stay on the
 deflection coordinates; the joints act on their drive sides. Without PID, torque loop and
 friction the ideal path sets only what changed since the last period.
@@ -37,6 +42,10 @@ from sim.actuation.torque_loop import TorqueLoopFilter
 from sim.plant.exudyn_module import exu
 from sim.plant.plant_builders import HipSprings
 from sim.plant.plant_settings import PlantError
+
+
+# What a run log's ``applied_torques`` hold (its metadata says so)
+APPLIED_TORQUES = "per control period: the held torque, or a continuous servo's PD at the period's end"
 
 
 @dataclass
@@ -87,6 +96,9 @@ class JointDrives:
         self.joint_force = np.zeros(size)
         self.position_offset = np.zeros(size)
         self.velocity_offset = np.zeros(size)
+        # The continuous servo of the current period (stiffness, damping, angle and rate offsets, held torque);
+        # None when the joints' torques are held (discrete PID, torque mode)
+        self.servo_period: tuple[np.ndarray, ...] | None = None
         self.set_gains(np.ones(robot.n_actuated))
 
     def set_gains(self, scale: np.ndarray) -> None:
@@ -129,12 +141,16 @@ class JointDrives:
                 self.joint_force[self.joints] = feedforward
             self.position_offset[self.joints] = positions
             self.velocity_offset[self.joints] = velocities
+            pattern = self.gains_pattern if self.gains_pattern is not None else np.ones(n)
+            self.servo_period = (pattern * self.kp, pattern * self.kd, positions, velocities,
+                                 self.joint_force[self.joints].copy())
             self.mbs.SetObjectParameter(self.object_index, "jointPositionOffsetVector", self.position_offset)
             self.mbs.SetObjectParameter(self.object_index, "jointVelocityOffsetVector", self.velocity_offset)
         else:
             commanded = _vector(command.joint_torques, n, "joint_torques", state.time)
             applied, saturated = saturate(commanded, self.effort_limits)
             self.joint_force[self.joints] = applied
+            self.servo_period = None
         self.mbs.SetObjectParameter(self.object_index, "jointForceVector", self.joint_force)
         return Actuation(commanded=commanded, applied=applied, saturated=saturated)
 
@@ -145,6 +161,7 @@ class JointDrives:
         servo is used) plus the linearised friction's damping D_f; its force vector the held torques.
         """
         n = self.robot.n_actuated
+        self.servo_period = None
         stiffness = np.zeros(n)
         damping = np.zeros(n)
         target_rate = np.zeros(n)  # rad/s, the damping's reference rate before friction joins it
@@ -168,6 +185,7 @@ class JointDrives:
                 scale = np.where(saturated, self.effort_limits / np.maximum(np.abs(commanded), 1e-300), 1.0)
                 stiffness, damping, force = scale * self.kp, scale * self.kd, scale * feedforward
                 position_offset, target_rate = positions, velocities
+                self.servo_period = (stiffness, damping, positions, velocities, force.copy())
         else:
             commanded = _vector(command.joint_torques, n, "joint_torques", state.time)
             limited, saturated = saturate(commanded, self.effort_limits)
@@ -199,6 +217,16 @@ class JointDrives:
         full[self.joints] = force
         self.mbs.SetObjectParameter(object_index, "jointForceVector", full)
         return Actuation(commanded=commanded, applied=applied, saturated=saturated)
+
+
+    def realised_torques(self, state: MeasuredState) -> np.ndarray | None:
+        """What a continuous servo applied over the period now ended (N m, 32): its PD at ``state``, the period's
+        end as the encoders read it, with the period's gains, offsets and held torque; None for held torques."""
+        if self.servo_period is None:
+            return None
+        stiffness, damping, positions, velocities, held = self.servo_period
+        return (stiffness * (positions - state.q[self.robot.actuated_q])
+                + damping * (velocities - state.v[self.robot.actuated_v]) + held)
 
 
 def _vector(values, size: int, name: str, time: float, default: float | None = None) -> np.ndarray:

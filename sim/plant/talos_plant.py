@@ -37,7 +37,7 @@ from planning.scenarios.terrain import Surface
 from robot.talos import RobotDescription
 from sim.plant.exudyn_module import exu
 from sim.plant.ground_truth_readout import GroundTruthReadout
-from sim.plant.joint_drives import Actuation, JointDrives
+from sim.plant.joint_drives import APPLIED_TORQUES, Actuation, JointDrives
 from sim.plant.multibody_model import BASE_LINK
 from sim.plant.plant_builders import (
     FlexibleTree,
@@ -59,7 +59,7 @@ from sim.plant.plant_settings import PlantError, PlantSettings
 from sim.plant.terrain_contact import add_terrain_contact
 
 # The plant's public names; settings and error are defined in sim.plant.plant_settings.
-__all__ = ["TIME_TOLERANCE", "Actuation", "PlantError", "PlantSettings", "TalosPlant"]
+__all__ = ["APPLIED_TORQUES", "TIME_TOLERANCE", "Actuation", "PlantError", "PlantSettings", "TalosPlant"]
 
 TIME_TOLERANCE = 1e-9  # s, matching integrator times to control instants
 
@@ -184,6 +184,13 @@ class TalosPlant:
         actuation = self._drives.apply(command, self.encoder_view(state))  # the drives act on the drive side
         self._last_applied = actuation.applied
         return actuation
+
+    def realised_torques(self, state: MeasuredState) -> np.ndarray | None:
+        """The torques the joints' drives applied over the control period that ends at ``state`` (N m, 32), where
+        they differ from the ones ``apply`` returned (a continuous servo's, ``sim.plant.joint_drives``); else None."""
+        if self._drives.servo_period is None:  # held torques: nothing to recompute, no drive-side view needed
+            return None
+        return self._drives.realised_torques(self.encoder_view(state))
 
     def set_waist_force(self, force: np.ndarray) -> None:
         """External force (N, world frame) on the waist link's origin, until changed."""
