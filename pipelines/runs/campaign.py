@@ -18,7 +18,9 @@ Dask re-runs after its result was already written finds it in the cache and retu
 (no run is ever computed twice). A run that comes back ``interrupted`` (Ctrl-C inside it) is
 never recorded: its task raises KeyboardInterrupt and the next campaign computes it again;
 every other status (``too_slow`` and ``controller_error`` included) is the run's result and
-is cached under its key, which holds the budgets that decided it.
+is cached under its key, which holds the budgets that decided it. A worker that does not see the
+client's store (another machine, a container) sends the log back through Dask instead and the client
+files it (``pipelines.runs.run_delivery``).
 
 Ctrl-C (``KeyboardInterrupt`` in the driver): the pending tasks are cancelled, the cluster is
 closed, the temporaries its workers left in the store are removed (a local cluster only: an
@@ -37,6 +39,7 @@ from typing import Any, Callable
 
 from control.registry import campaign_priority
 from pipelines.runs.cluster import DEFAULT_WORKER_MEMORY, DEFAULT_WORKERS, ClusterError, dask_client, running_count
+from pipelines.runs.run_delivery import DeliveredRun, StoreProbe, file_delivered, simulate_for_delivery, simulate_into
 from pipelines.runs.run_cache import (
     RunCacheError,
     RunInputs,
@@ -106,8 +109,12 @@ def default_simulate(scenario: str, controller: str, **keywords):
     return simulate(scenario, controller, **keywords)
 
 
-def execute_run(spec: RunSpec, inputs: RunInputs, directory: str, simulate: Callable = default_simulate) -> RunOutcome:
-    """The Dask task: simulate one run unless the store already holds it."""
+def execute_run(spec: RunSpec, inputs: RunInputs, directory: str, simulate: Callable = default_simulate,
+                probe: StoreProbe | None = None) -> RunOutcome | DeliveredRun:
+    """The Dask task: simulate one run unless the store already holds it; a worker that does not see the store
+    (``probe``) returns the log instead."""
+    if probe is not None and not probe.visible():
+        return simulate_for_delivery(spec, simulate)
     store = RunStore(directory)
     key = inputs.key
     start = time.perf_counter()
@@ -118,14 +125,7 @@ def execute_run(spec: RunSpec, inputs: RunInputs, directory: str, simulate: Call
     # A unique name: a duplicate execution (a worker wrongly presumed dead) cannot clobber a half-written file.
     temporary = store.folder(spec) / f".{spec.name}.{uuid.uuid4().hex}.npz"
     try:
-        log = simulate(
-            spec.scenario, spec.controller, log_path=temporary, duration=spec.duration, progress=False,
-            sensing=spec.sensing, profile=spec.profile,
-        )
-        if log.status == "interrupted":  # a partial run is not a result: the next campaign computes it again
-            raise KeyboardInterrupt(f"{spec.name}: {log.metadata.get('message', 'interrupted')}")
-        if not temporary.is_file():
-            log.save(temporary)
+        log = simulate_into(spec, temporary, simulate)
         elapsed = time.perf_counter() - start
         store.record(spec, inputs, temporary, log.status, elapsed)
     finally:
@@ -232,6 +232,8 @@ def run_campaign(
         client, cluster = dask_client(scheduler_address, workers, worker_memory)
     except ClusterError as error:
         raise CampaignError(str(error)) from error
+    Path(setup.directory).mkdir(parents=True, exist_ok=True)
+    probe = StoreProbe.create(store)  # read by each task: does its worker see this store?
     plans: dict[Any, str] = {}
     runs: dict[Any, tuple[RunSpec, RunInputs]] = {}
     interrupted = False
@@ -260,11 +262,15 @@ def run_campaign(
                         for spec in scenario_specs:
                             result.outcomes[spec.name] = RunOutcome(spec.name, "", "failed", False, "", 0.0, failure)
                         continue
-                    runs.update(_submit_runs(client, scenario_specs, setup, store, result, report))
+                    runs.update(_submit_runs(client, scenario_specs, setup, store, result, report, probe))
                 else:
                     spec, inputs = runs.pop(future)
                     try:
                         outcome = future.result()
+                        if isinstance(outcome, DeliveredRun):  # its worker did not see the store: filed here
+                            path = file_delivered(store, spec, inputs, outcome)
+                            outcome = RunOutcome(spec.name, inputs.key, outcome.status, True, str(path),
+                                                 outcome.wall_time, outcome.message)
                     except Exception as error:  # noqa: BLE001 - one failed run must not stop the others
                         outcome = RunOutcome(spec.name, inputs.key, "failed", True, "", 0.0, repr(error))
                     result.outcomes[spec.name] = outcome
@@ -284,6 +290,7 @@ def run_campaign(
         interrupted = True
         _cancel(client, list(plans) + list(runs))
     finally:
+        probe.remove()
         client.close()
         if cluster is not None:
             cluster.close()
@@ -328,7 +335,8 @@ def _planning_failure(future, scenario: str, setup: CampaignSetup, report) -> st
     return None
 
 
-def _submit_runs(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, store: RunStore, result, report) -> dict:
+def _submit_runs(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, store: RunStore, result, report,
+                 probe: StoreProbe | None = None) -> dict:
     """Record the cached runs of one scenario and submit the others; returns {future: (spec, inputs)}."""
     inputs = run_inputs(specs, setup)
     submitted = {}
@@ -341,7 +349,7 @@ def _submit_runs(client, specs: tuple[RunSpec, ...], setup: CampaignSetup, store
             )
             continue
         future = client.submit(
-            execute_run, spec, run, str(setup.directory), setup.simulate,
+            execute_run, spec, run, str(setup.directory), setup.simulate, probe,
             key=f"run-{spec.name}-{run.key[:12]}", pure=False, priority=campaign_priority(spec.controller),
         )
         submitted[future] = (spec, run)
