@@ -5,6 +5,8 @@
 - ``passivity_gait_measure``: PGM per gait phase (Eq. 11-12), Table VII;
 - ``compute_time``: per-step controller time (average, peak), Table VIII;
 - ``fall``: whether and when the robot fell;
+- ``energy_balance``: the plant's energy balance (actuator and contact work against the robot's energy);
+- ``energy_breakdown``: the actuator work per joint group and gait phase, the swing ankle's spectrum;
 - ``walk_check``: mean CoM error and landing errors, the closed-loop acceptance of ``talos-wbc check``.
 """
 
