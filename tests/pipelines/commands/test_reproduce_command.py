@@ -136,7 +136,9 @@ def test_ctrl_c_leaves_the_store_consistent_and_the_next_call_computes_only_the_
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(TESTS), str(REPOSITORY)]))
     command = [sys.executable, str(tmp_path / "driver.py"), str(references), "0.6",
                "reproduce", "--quick", "--workers", "1", "--runs", str(runs), "--output", str(results)]
-    process = subprocess.Popen(command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # a shell's background job starts with SIGINT ignored, which Python then keeps: the test restores it
+    process = subprocess.Popen(command, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and len(list(runs.glob("*__*.json"))) < 3 and process.poll() is None:
         time.sleep(0.05)

@@ -171,6 +171,8 @@ def test_ctrl_c_saves_the_log_so_far_marked_interrupted_and_exits_130(tmp_path):
         [sys.executable, "-m", "pipelines", "simulate", "walk20", "--controller", "tsid-torque", "--duration", "5",
          "--output", str(output)],
         cwd=REPOSITORY, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        # a shell's background job starts with SIGINT ignored, which Python then keeps: the test restores it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     progress = []
     deadline = time.monotonic() + 300
