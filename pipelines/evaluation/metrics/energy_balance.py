@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pipelines.evaluation.metrics.run_signals import MetricError
+from pipelines.evaluation.metrics.run_signals import MetricError, applied_torques
 from robot.talos import FOOT_NAMES, RobotDescription, load_talos
 from sim.actuation.joint_friction import JointFriction
 from sim.actuation.modes import joint_group
@@ -106,18 +106,11 @@ def contact_power(robot: RobotDescription, log: RunLog) -> np.ndarray:
 
 
 def energy_balance(log: RunLog, robot: RobotDescription | None = None) -> EnergyBalance:
-    """The balance of a run log (rows up to the last one with a command)."""
+    """The balance of a run log (every period up to its last row)."""
     robot = robot or load_talos()
     armature, viscous, gravity = drive_terms(log, robot)
     q, v, time = np.asarray(log["q"]), np.asarray(log["v"]), np.asarray(log.time)
-    torques = np.asarray(log["applied_torques"], dtype=float)
-    commanded = np.flatnonzero(np.all(np.isfinite(torques), axis=1))
-    if commanded.size == 0 or commanded[0] != 0 or np.any(np.diff(commanded) != 1):
-        raise MetricError(log, "energy balance: applied_torques must be finite from row 0 to the last command")
-    end = int(commanded[-1]) + 1  # the state after the last commanded period
-    if end >= len(time):
-        end = len(time) - 1
-    q, v, time, torques = q[: end + 1], v[: end + 1], time[: end + 1], torques[:end]
+    torques = applied_torques(log)[:-1]  # period k's, from row k to k + 1; the last row starts no period
     joint_steps = np.diff(q[:, 7:], axis=0)
     actuator = float(np.sum(torques * joint_steps))
     absolute = float(np.sum(np.abs(torques * joint_steps)))
@@ -126,7 +119,7 @@ def energy_balance(log: RunLog, robot: RobotDescription | None = None) -> Energy
     def trapezoid(power: np.ndarray) -> float:
         return float(np.sum(0.5 * (power[1:] + power[:-1]) * durations))
 
-    contact = trapezoid(contact_power(robot, log)[: end + 1])
+    contact = trapezoid(contact_power(robot, log))
     damping = trapezoid(-np.sum(viscous * v[:, 6:] ** 2, axis=1))
     energy = mechanical_energy(robot, q[[0, -1]], v[[0, -1]], armature, gravity)
     return EnergyBalance(float(energy[1] - energy[0]), actuator, contact, damping, absolute)
