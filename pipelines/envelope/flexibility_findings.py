@@ -23,11 +23,13 @@ from pipelines.envelope.axes import HIP_PROFILE, hip_text
 from pipelines.evaluation.findings import Finding
 from pipelines.evaluation.paper_results import CONTROLLER_LABELS as LABELS
 from pipelines.evaluation.paper_results import CONTROLLERS
+from sim.profiles import profile_settings
 
 if TYPE_CHECKING:  # the driver's types; the driver does not import the report
     from pipelines.envelope.search import SearchJob
 
-ROBOT_HIP_STIFFNESS = 2200.0  # N m/rad, the talos profile's softer hip (sobec's configuration, left)
+# N m/rad, the softest axis of the hip profile's own hips (talos: Villa's 2200 on the left)
+ROBOT_HIP_STIFFNESS = float(profile_settings(HIP_PROFILE).plant.hip_flexibility.axis_stiffness().min())
 ROBOT_HIP_COMPLIANCE = 1.0e3 / ROBOT_HIP_STIFFNESS  # mrad/(N m), its value on the hip axes
 
 
