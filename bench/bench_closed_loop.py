@@ -16,9 +16,9 @@ and peak RSS (MiB). Issue #4's goal: a factor of at least 1.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 
+from bench.child_process import in_fresh_process
 from bench.peak_memory import peak_resident_mib
 
 SCENARIO = "walk20"
@@ -36,8 +36,7 @@ def _one_run(controller: str, threads: int) -> dict:
 
 
 def measure(controller: str, threads: int) -> dict:
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(_one_run, (controller, threads))
+    return in_fresh_process(_one_run, controller, threads)
 
 
 def _row(controller: str, threads: int, m: dict) -> str:

@@ -23,10 +23,11 @@ and this part measures both factors, one at a time:
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import statistics
 import time
+
+from bench.child_process import in_fresh_process
 
 SCENARIO = "walk20"
 PROFILES = ("ideal", "paper", "talos")
@@ -97,24 +98,19 @@ def _walk(regularisation: float) -> dict:
     }
 
 
-def _in_child(function, *arguments):
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(function, arguments)
-
-
 def main() -> None:
     print(f"the plant's Newton residual and Jacobian (ms per call, median of {BATCHES} x {BATCH}), standing on flat "
           f"ground; load {os.getloadavg()[0]:.1f}")
     header = ["residual, contact", "residual, no contact", "Jacobian, contact", "Jacobian, no contact"]
     print(f"{'profile':<8} {'coords':>6}  " + "  ".join(f"{name:>20}" for name in header))
     for profile in PROFILES:
-        costs = _in_child(_call_costs, profile)
+        costs = in_fresh_process(_call_costs, profile)
         print(f"{profile:<8} {costs['coordinates']:>6d}  " + "  ".join(f"{costs[name]:20.3f}" for name in header))
     if os.environ.get("BENCH_PLANT_WALK", "1") == "0":
         return
     print(f"\n{SCENARIO}, ik, ideal, by the contact's friction regularisation v_reg (m/s); per simulated s: CPU s, "
           f"Exudyn wall s, residuals, Jacobians, integrator steps; then the metrics")
-    runs = {value: _in_child(_walk, value) for value in REGULARISATIONS}
+    runs = {value: in_fresh_process(_walk, value) for value in REGULARISATIONS}
     base = runs[REGULARISATIONS[0]]
     print(f"{'v_reg':>6} {'status':<10} {'CPU':>5} {'Exudyn':>6} {'resid.':>6} {'Jac.':>5} {'steps':>5}  "
           + "  ".join(f"{name:>22}" for name in COMPARED))

@@ -16,8 +16,9 @@ cost differently per simulated second, so only the same span compares like with 
 
 from __future__ import annotations
 
-import multiprocessing
 import os
+
+from bench.child_process import in_fresh_process
 
 SCENARIO = "walk20"
 CONTROLLERS = ("ik", "tsid-position", "tsid-torque")
@@ -31,8 +32,7 @@ def _one_run(controller: str, profile: str, duration: float | None) -> dict:
 
 
 def measure(controller: str, profile: str, duration: float | None) -> dict:
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(_one_run, (controller, profile, duration))
+    return in_fresh_process(_one_run, controller, profile, duration)
 
 
 def _cost(metadata: dict) -> float:

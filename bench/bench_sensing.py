@@ -24,12 +24,12 @@ each run.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import statistics
 import time
 from pathlib import Path
 
+from bench.child_process import in_fresh_process
 from bench.peak_memory import peak_resident_mib
 
 BATCHES = 7
@@ -129,8 +129,7 @@ def _one_run(sensing: str, back_end: str) -> dict:
 
 
 def run_costs(sensing: str, back_end: str = "numpy") -> dict:
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(_one_run, (sensing, back_end))
+    return in_fresh_process(_one_run, sensing, back_end)
 
 
 def main() -> None:
