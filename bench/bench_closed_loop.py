@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import os
 
-from bench.child_process import in_fresh_process
-from bench.peak_memory import peak_resident_mib
+from bench.measurement.child_process import in_fresh_process
+from bench.measurement.peak_memory import peak_resident_mib
 
 SCENARIO = "walk20"
 CONTROLLERS = ("ik", "tsid-position", "tsid-torque")

@@ -27,7 +27,7 @@ import os
 import statistics
 import time
 
-from bench.child_process import in_fresh_process
+from bench.measurement.child_process import in_fresh_process
 
 SCENARIO = "walk20"
 PROFILES = ("ideal", "paper", "talos")

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 
-from bench.child_process import in_fresh_process
+from bench.measurement.child_process import in_fresh_process
 
 SCENARIO = "walk20"
 CONTROLLERS = ("ik", "tsid-position", "tsid-torque")

@@ -29,8 +29,8 @@ import statistics
 import time
 from pathlib import Path
 
-from bench.child_process import in_fresh_process
-from bench.peak_memory import peak_resident_mib
+from bench.measurement.child_process import in_fresh_process
+from bench.measurement.peak_memory import peak_resident_mib
 
 BATCHES = 7
 CALLS = 1000

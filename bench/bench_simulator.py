@@ -16,7 +16,7 @@ import multiprocessing
 import os
 import statistics
 
-from bench.peak_memory import peak_resident_mib
+from bench.measurement.peak_memory import peak_resident_mib
 
 DURATION = 3.0  # s of standing
 RUNS = 3
