@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 REPOSITORY = Path(__file__).resolve().parents[1]
-COPY_SKIPS = (".git", ".venv", "build", "*.egg-info", "__pycache__", ".mypy_cache")
+COPY_SKIPS = (".git", ".venv", ".venv-peer", "build", "*.egg-info", "__pycache__", ".mypy_cache")
 GENERATED = ("runs", "results")  # the top level's run stores and reports, not the packages of those names
 PACKAGES = ("robot", "qp", "planning", "control", "sim", "pipelines", "data")
 
