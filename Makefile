@@ -23,12 +23,16 @@ PROFILE ?= ideal
 reproduce: $(STAMP)
 	$(BIN)/talos-wbc reproduce --profile $(PROFILE)
 
+# The suite on TEST_WORKERS processes (pytest-xdist), each test file on one of them, so that a file's
+# module fixtures (plans, installs, campaigns) are built once.
+TEST_WORKERS ?= 2
+
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 # The edit-test loop: every test but the closed-loop simulations and campaigns (marked slow).
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m "not slow"
 
 bench: $(STAMP)
 	$(BIN)/python -m bench
