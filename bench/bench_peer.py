@@ -39,13 +39,23 @@ PLACO_REQUIREMENT = "placo==0.10.2"
 PEER_SCRIPT = Path(__file__).resolve().parent / "peers" / "placo_dynamics.py"
 
 
+def _imports_placo(python: Path) -> bool:
+    try:
+        return subprocess.run([str(python), "-c", "import placo"], capture_output=True).returncode == 0
+    except OSError:  # missing or not executable
+        return False
+
+
 def peer_python() -> Path | None:
     """An interpreter with PlaCo: ``BENCH_PEER_PYTHON``, or ``.venv-peer``, made here when missing."""
     named = os.environ.get("BENCH_PEER_PYTHON")
     if named:
+        if not _imports_placo(Path(named)):
+            print(f"peer: BENCH_PEER_PYTHON={named} is not an interpreter that imports placo")
+            return None
         return Path(named)
     python = PEER_ENVIRONMENT / "bin" / "python"
-    if python.is_file() and subprocess.run([str(python), "-c", "import placo"], capture_output=True).returncode == 0:
+    if _imports_placo(python):
         return python
     print(f"peer: making {PEER_ENVIRONMENT.name} with {PLACO_REQUIREMENT} (first use, a few minutes)", flush=True)
     base = getattr(sys, "_base_executable", sys.executable)
