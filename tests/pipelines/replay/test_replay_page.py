@@ -87,14 +87,17 @@ def test_replay_of_a_real_run_plays_offline_for_its_duration_at_the_logged_kinem
         assert replay.evaluate("() => document.getElementById('replay-time').textContent").startswith("t = 0.500 s")
         base = replay.world_transform("/runs/0/robot/base_link")
         np.testing.assert_allclose(base[:3, 3], log["q"][500, :3], atol=TRANSLATION_TOLERANCE)
-        # Slowed down tenfold: a SwiftShader frame on a loaded machine may take longer than the 0.5 s left.
-        replay.evaluate("() => { viewer.animator.mixer.timeScale = 0.1; }")
+        # Slowed down a hundredfold, so the 0.5 s left last 50 s of wall time: on a loaded machine a
+        # SwiftShader frame, and with it Playwright's click, can take seconds, and a replay that reaches
+        # its end pauses and rewinds by itself, after which the click would start it again.
+        replay.evaluate("() => { viewer.animator.mixer.timeScale = 0.01; }")
         replay.page.click("#replay-play")
-        replay.page.wait_for_function("() => viewer.animator.time > 0.51", timeout=60_000)
+        replay.page.wait_for_function("() => viewer.animator.time > 0.505", timeout=60_000)
         replay.page.click("#replay-play")
         paused = replay.evaluate("() => [viewer.animator.playing, viewer.animator.time]")
         replay.page.wait_for_timeout(300)
-        assert paused[0] is False and replay.evaluate("() => viewer.animator.time") == paused[1]
+        assert paused[0] is False, f"still playing at t = {paused[1]:.4f} s"
+        assert 0.505 < paused[1] < 1.0 and replay.evaluate("() => viewer.animator.time") == paused[1]
         replay.seek(float(times[16]))
         replay.screenshot(tmp_path / "walk.png")
         assert _robot_pixels(replay, "/runs/0/robot") > 0.01 * 800 * 600
