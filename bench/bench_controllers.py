@@ -14,16 +14,28 @@ simulated closed loop: ``bench/bench_closed_loop.py``.
 Peak resident memory of the process (MB) at the end. Table VIII (paper, 20 cm
 walk): IK 0.5 ms average (2 ms peak); TSID position 1.2 ms (4.5 ms); TSID
 torque 1.0 ms (2.8 ms).
+
+``BENCH_CONTROLLERS_BEFORE=DIR`` (a source tree, e.g. ``git archive COMMIT | tar -x -C DIR``) times
+each controller's replay with DIR's packages beside this tree's instead, each replay in a fresh
+process, the two trees alternated ``BENCH_CONTROLLERS_REPEATS`` times (default 2): median and p99 of
+the step over all its replays, the ratio before / after, and the largest difference between the two
+trees' commands (every array of every step) beside the largest between two replays of one tree.
+That floor is not zero for the TSID controllers: ProxQP's solves (the ~150 QPs a replay the active-set
+shortcut does not take) round differently with the heap's layout, which differs from process to
+process (Python's hash seed), by about 1e-13 N m on the same program and warm start.
 """
 
 from __future__ import annotations
 
+import os
 import resource
 import time
 
 import numpy as np
 import pinocchio as pin
 
+from bench.measurement.child_process import in_fresh_process
+from bench.measurement.source_tree import call_in_tree
 from control.measurement import MeasuredState
 from control.registry import make_controller
 from planning.reference import load_reference, reference_path
@@ -49,7 +61,9 @@ def replay_states(reference):
         )
 
 
-def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+def replay(name: str, reference, commands: list | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+    """Set-up, solve, total and thread CPU ms per step, and the diagnostics; each step's command arrays
+    appended to ``commands`` when given."""
     robot = load_talos()
     controller = make_controller(name, robot, scenario=SCENARIO)
     states = list(replay_states(reference))
@@ -59,9 +73,12 @@ def replay(name: str, reference) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
         if controller.mode == "position" and index > 0:
             state.q, state.v = controller.q.copy(), controller.v.copy()  # ideal servo
         start, cpu_start = time.perf_counter(), time.thread_time()
-        controller.step(state.time, state, index)
+        command = controller.step(state.time, state, index)
         total.append(time.perf_counter() - start)
         cpu.append(time.thread_time() - cpu_start)
+        if commands is not None:
+            commands.append(np.concatenate([np.ravel(array) for array in (command.joint_positions,
+                            command.joint_velocities, command.joint_torques) if array is not None]))
         setup.append(controller.last_timing.setup)
         solve.append(controller.last_timing.solve)
     diagnostics = controller.diagnostics()
@@ -72,7 +89,60 @@ def statistics(values: np.ndarray) -> str:
     return f"{np.mean(values):6.3f} {np.median(values):6.3f} {np.percentile(values, 99):6.3f} {np.max(values):6.2f}"
 
 
+def replay_summary(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, str]:
+    """One replay (run in a child, ``bench.measurement.source_tree``): total and CPU ms per step, the
+    commands (one row a step), and the file the controllers came from."""
+    import control
+
+    reference = load_reference(reference_path(SCENARIO), period=0.001)
+    commands: list = []
+    _, _, total, cpu, _ = replay(name, reference, commands)
+    return total, cpu, np.array(commands), str(control.__file__)
+
+
+def largest_difference(first: list, second: list) -> float:
+    """The largest absolute difference between any command of any replay in ``first`` and in ``second``."""
+    return max(float(np.abs(a - b).max()) if a.shape == b.shape else np.inf for a in first for b in second)
+
+
+def before_and_after(before: str, repeats: int) -> None:
+    """Each controller's replay with ``before``'s packages and this tree's, alternated, in fresh processes."""
+    print(f"controller step time on {SCENARIO} replay, ms, {repeats} replays per tree, alternated, each in a fresh process")
+    print(f"before: {before}")
+    print(f"{'controller':14s} {'before median / p99':>20s} {'after median / p99':>20s} {'before / after':>16s}"
+          f"  {'CPU mean before / after':>24s}  command difference: trees (one tree's replays)")
+    for name in CONTROLLERS:
+        runs: dict[str | None, list] = {before: [], None: []}
+        for _ in range(repeats):
+            for tree in (before, None):
+                runs[tree].append(in_fresh_process(call_in_tree, tree, "bench.bench_controllers", "replay_summary", name))
+        commands = {tree: [run[2] for run in result] for tree, result in runs.items()}
+        sources = {tree: {run[3] for run in result} for tree, result in runs.items()}
+        if sources[before] == sources[None]:
+            raise RuntimeError(f"both trees imported control from {sources[None]}")
+        total = {tree: np.concatenate([run[0] for run in result]) for tree, result in runs.items()}
+        cpu = {tree: np.concatenate([run[1] for run in result]) for tree, result in runs.items()}
+        median = {tree: float(np.median(values)) for tree, values in total.items()}
+        p99 = {tree: float(np.percentile(values, 99)) for tree, values in total.items()}
+        per_replay = [float(np.median(b[0]) / np.median(a[0])) for b, a in zip(runs[before], runs[None])]
+        between = largest_difference(commands[before], commands[None])
+        within = max(largest_difference(commands[tree], commands[tree]) for tree in commands)
+        print(
+            f"{name:14s} {median[before]:9.3f} / {p99[before]:6.3f}   {median[None]:9.3f} / {p99[None]:6.3f}   "
+            f"{median[before] / median[None]:5.2f} / {p99[before] / p99[None]:4.2f}  "
+            f"{np.mean(cpu[before]):9.3f} / {np.mean(cpu[None]):6.3f}      {between:.1e} ({within:.1e})"
+            f"  (median ratio per replay pair: {', '.join(f'{r:.2f}' for r in per_replay)})"
+        )
+
+
 def main() -> None:
+    before = os.environ.get("BENCH_CONTROLLERS_BEFORE")
+    if before:
+        repeats = os.environ.get("BENCH_CONTROLLERS_REPEATS", "2")
+        if not repeats.isdigit() or int(repeats) < 1:
+            raise ValueError(f"BENCH_CONTROLLERS_REPEATS={repeats!r}: must be a whole number >= 1")
+        before_and_after(before, int(repeats))
+        return
     reference = load_reference(reference_path(SCENARIO), period=0.001)
     print(f"controller step time on {SCENARIO} replay ({reference.sample_count} steps), ms: mean median p99 max")
     print(f"{'controller':14s} {'set-up':>27s} {'solve':>27s} {'total':>27s}  CPU mean | paper avg (peak)")
