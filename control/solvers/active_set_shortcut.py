@@ -30,6 +30,17 @@ switch, a new joint limit, a singular KKT matrix, a problem of new dimensions)
 goes to the fallback solver, whose multipliers give the next guess. Rows with
 an infinite bound cannot be active and are dropped from a guess.
 ``shortcut_solves`` and ``solver_solves`` count both outcomes.
+
+The fallback's own answer is then replaced by the KKT point of its active set
+when that point passes the same checks (``polished_solves`` counts them; a
+problem with box ``bounds`` keeps the solver's answer; dependent active rows
+are solved in the least-squares sense, ``kkt_point``). The returned optimum is
+then a function of the program and the active set alone: ProxQP's iterates
+round differently with the heap's layout (its vectorised kernels on buffers
+whose alignment differs from one process to the next), so that the same program
+and warm start gave answers about 1e-13 apart in two processes, and a run was
+not bit-reproducible. The KKT solve is also exact to its round-off, where the
+solver stops at its tolerance.
 """
 
 from __future__ import annotations
@@ -37,6 +48,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import scipy.linalg
 from scipy.linalg import lapack
 
 from qp.quadratic_program import QPSolution, QuadraticProgram
@@ -50,6 +62,7 @@ class ActiveSetShortcut:
         self.tolerance = tolerance
         self.shortcut_solves = 0
         self.solver_solves = 0
+        self.polished_solves = 0  # fallback answers replaced by the KKT point of their active set
         self._active = NO_ACTIVE_ROW  # (row indices, at upper bound) of the last solution
         self._dimensions: tuple[int, int, int] | None = None
 
@@ -68,11 +81,24 @@ class ActiveSetShortcut:
         active = np.flatnonzero(np.abs(multipliers) > self.tolerance)
         self._active = (active, multipliers[active] > 0.0)
         self._dimensions = program.dimensions
+        polished = None if program.bounds is not None else self.kkt_point(program, *self._active, dependent_rows=True)
+        if polished is not None:
+            polished.iterations = solution.iterations
+            solution = polished
+            self.polished_solves += 1
         solution.solve_time = time.perf_counter() - start
         return solution
 
-    def kkt_point(self, program: QuadraticProgram, rows: np.ndarray, at_upper: np.ndarray) -> QPSolution | None:
-        """The QP's optimum if ``rows`` (at their upper bound where ``at_upper``) are its active set, else None."""
+    def kkt_point(self, program: QuadraticProgram, rows: np.ndarray, at_upper: np.ndarray,
+                  dependent_rows: bool = False) -> QPSolution | None:
+        """The QP's optimum if ``rows`` (at their upper bound where ``at_upper``) are its active set, else None.
+
+        A singular KKT matrix (dependent active rows) gives None, or with ``dependent_rows`` the
+        point of its least-squares solution (LAPACK's gelsd; the unique optimum when the rows are
+        consistent, ``H`` being positive definite) with multipliers that split the dependent rows'
+        share with their bounds' signs: the bounded least-squares fit (BVLS) of
+        ``A^T y + C_W^T z_W = -(H x + g)``, ``z_W`` of each bound's sign. The checks below then apply alike.
+        """
         H, g = program.hessian, program.gradient
         A, b = program.equality_matrix, program.equality_vector
         C, lower, upper = program.inequality_matrix, program.inequality_lower, program.inequality_upper
@@ -96,7 +122,9 @@ class ActiveSetShortcut:
         # (a C-ordered matrix is copied to Fortran order by the call: ``matrix`` stays for the residual)
         _, _, solution, info = lapack.dgesv(matrix, right)
         if info != 0:
-            return None  # singular: dependent active rows, left to the solver
+            if not dependent_rows:
+                return None  # singular: dependent active rows, left to the solver
+            solution = self._dependent_rows_point(matrix, right, n, n_eq, at_upper)
         tolerance = self.tolerance
         # Stationarity, the equality rows and the active rows at their bounds, from the solve's residual.
         if not np.abs(matrix @ solution - right).max() <= tolerance:  # also False for NaN
@@ -114,3 +142,15 @@ class ActiveSetShortcut:
         z[rows] = z_active
         return QPSolution(x=x.copy(), equality_multipliers=y.copy(), inequality_multipliers=z, iterations=0,
                           solve_time=0.0)
+
+    @staticmethod
+    def _dependent_rows_point(matrix: np.ndarray, right: np.ndarray, n: int, n_eq: int, at_upper: np.ndarray) -> np.ndarray:
+        """(x, y, z_W) of a singular KKT system: x by least squares, the multipliers by BVLS with z_W's signs."""
+        from scipy.optimize import lsq_linear
+
+        x = scipy.linalg.lstsq(matrix, right, lapack_driver="gelsd")[0][:n]
+        signs = np.where(at_upper, 1.0, -1.0)
+        transposed = matrix[:n, n:] * np.concatenate([np.ones(n_eq), signs])  # [A^T, C_W^T S]
+        lower = np.concatenate([np.full(n_eq, -np.inf), np.zeros(signs.size)])
+        fit = lsq_linear(transposed, right[:n] - matrix[:n, :n] @ x, bounds=(lower, np.inf), method="bvls")
+        return np.concatenate([x, fit.x[:n_eq], signs * fit.x[n_eq:]])

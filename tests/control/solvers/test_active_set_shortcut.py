@@ -111,3 +111,54 @@ def test_the_solver_result_keeps_its_kkt_conditions_and_an_infeasible_problem_st
     infeasible.inequality_upper = np.array([-1.0, -1.0])  # x <= -1 and x >= 1
     with pytest.raises(QPError):
         ActiveSetShortcut(ProxsuiteSolver()).solve(infeasible)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_solver_answer_is_replaced_by_the_exact_kkt_point_of_its_active_set(seed):
+    """The returned optimum is a function of the program and the active set alone (bit for bit)."""
+    program = two_sided(seed)
+    solver = ProxsuiteSolver(absolute_tolerance=1e-9)
+    raw = solver.solve(program)
+    front = ActiveSetShortcut(ProxsuiteSolver(absolute_tolerance=1e-9), tolerance=1e-9)
+    solution = front.solve(program)
+    assert (front.solver_solves, front.polished_solves, front.shortcut_solves) == (1, 1, 0)
+    assert solution.iterations == raw.iterations > 0
+    active = np.flatnonzero(np.abs(raw.inequality_multipliers) > 1e-9)
+    exact = front.kkt_point(program, active, raw.inequality_multipliers[active] > 0.0)
+    assert solution.x.tobytes() == exact.x.tobytes()
+    assert solution.inequality_multipliers.tobytes() == exact.inequality_multipliers.tobytes()
+    # Within the solver's tolerance of its own answer, with a KKT residual at round-off.
+    np.testing.assert_allclose(solution.x, raw.x, atol=1e-7)
+    z = solution.inequality_multipliers
+    stationarity = (program.hessian @ solution.x + program.gradient
+                    + program.equality_matrix.T @ solution.equality_multipliers + program.inequality_matrix.T @ z)
+    assert np.abs(stationarity).max() < 1e-12
+    values = program.inequality_matrix @ solution.x
+    assert np.all(values <= program.inequality_upper + 1e-12) and np.all(values >= program.inequality_lower - 1e-12)
+    np.testing.assert_allclose(values[z > 0], program.inequality_upper[z > 0], atol=1e-12)
+    np.testing.assert_allclose(values[z < 0], program.inequality_lower[z < 0], atol=1e-12)
+
+
+def test_dependent_active_rows_are_polished_with_multipliers_of_their_bounds_signs():
+    """min 1/2 |x - (2, 1.1)|^2, x0 <= 1, x1 <= 1, x0 + x1 <= 2: x* = (1, 1), all three rows active and
+    dependent, C^T z = (1, 0.1). The minimum-norm split (z = (0.633, -0.267, 0.367)) has a wrong sign; the
+    polish must find one with z >= 0, which exists (z = (0.9, 0, 0.1), for one)."""
+    program = QuadraticProgram(
+        np.eye(2), -np.array([2.0, 1.1]), np.zeros((0, 2)), np.zeros(0),
+        np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]), np.full(3, -np.inf), np.array([1.0, 1.0, 2.0]),
+    )
+    singular = ActiveSetShortcut(ProxsuiteSolver()).kkt_point(program, np.arange(3), np.ones(3, dtype=bool))
+    assert singular is None  # the shortcut's own path leaves a singular KKT matrix to the solver
+    front = ActiveSetShortcut(ProxsuiteSolver(), tolerance=1e-9)
+    solution = front.solve(program)
+    z = solution.inequality_multipliers
+    np.testing.assert_allclose(solution.x, [1.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(program.inequality_matrix.T @ z, [1.0, 0.1], atol=1e-12)
+    assert z.min() >= -1e-12 and front.polished_solves == 1  # (proxsuite's own split leaves row 1 inactive)
+    # All three rows taken as active: the singular KKT system that dependent_rows solves.
+    forced = front.kkt_point(program, np.arange(3), np.ones(3, dtype=bool), dependent_rows=True)
+    np.testing.assert_allclose(forced.x, [1.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(program.inequality_matrix.T @ forced.inequality_multipliers, [1.0, 0.1], atol=1e-12)
+    assert forced.inequality_multipliers.min() >= -1e-12
+    minimum_norm = np.linalg.lstsq(program.inequality_matrix.T, [1.0, 0.1], rcond=None)[0]
+    assert minimum_norm.min() < -0.2  # the case the bounded fit exists for
