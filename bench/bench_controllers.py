@@ -19,7 +19,7 @@ torque 1.0 ms (2.8 ms).
 each controller's replay with DIR's packages beside this tree's instead, each replay in a fresh
 process, the two trees alternated ``BENCH_CONTROLLERS_REPEATS`` times (default 2): median and p99 of
 the step over all its replays, the ratio before / after, and the largest difference between the two
-trees' commands (every array of every step) beside the largest between two replays of one tree.
+trees' commands (every array of every step) beside the largest between two replays of each tree.
 That floor is not zero for the TSID controllers: ProxQP's solves (the ~150 QPs a replay the active-set
 shortcut does not take) round differently with the heap's layout, which differs from process to
 process (Python's hash seed), by about 1e-13 N m on the same program and warm start.
@@ -110,7 +110,7 @@ def before_and_after(before: str, repeats: int) -> None:
     print(f"controller step time on {SCENARIO} replay, ms, {repeats} replays per tree, alternated, each in a fresh process")
     print(f"before: {before}")
     print(f"{'controller':14s} {'before median / p99':>20s} {'after median / p99':>20s} {'before / after':>16s}"
-          f"  {'CPU mean before / after':>24s}  command difference: trees (one tree's replays)")
+          f"  {'CPU mean before / after':>24s}  command difference: trees (one tree's replays, before / after)")
     for name in CONTROLLERS:
         runs: dict[str | None, list] = {before: [], None: []}
         for _ in range(repeats):
@@ -126,11 +126,11 @@ def before_and_after(before: str, repeats: int) -> None:
         p99 = {tree: float(np.percentile(values, 99)) for tree, values in total.items()}
         per_replay = [float(np.median(b[0]) / np.median(a[0])) for b, a in zip(runs[before], runs[None])]
         between = largest_difference(commands[before], commands[None])
-        within = max(largest_difference(commands[tree], commands[tree]) for tree in commands)
+        within = {tree: largest_difference(commands[tree], commands[tree]) for tree in commands}
         print(
             f"{name:14s} {median[before]:9.3f} / {p99[before]:6.3f}   {median[None]:9.3f} / {p99[None]:6.3f}   "
             f"{median[before] / median[None]:5.2f} / {p99[before] / p99[None]:4.2f}  "
-            f"{np.mean(cpu[before]):9.3f} / {np.mean(cpu[None]):6.3f}      {between:.1e} ({within:.1e})"
+            f"{np.mean(cpu[before]):9.3f} / {np.mean(cpu[None]):6.3f}      {between:.1e} ({within[before]:.1e} / {within[None]:.1e})"
             f"  (median ratio per replay pair: {', '.join(f'{r:.2f}' for r in per_replay)})"
         )
 
