@@ -236,6 +236,7 @@ def run_campaign(
     probe = StoreProbe.create(store)  # read by each task: does its worker see this store?
     plans: dict[Any, str] = {}
     runs: dict[Any, tuple[RunSpec, RunInputs]] = {}
+    submitted: list[tuple[RunSpec, RunInputs]] = []  # every run sent to the cluster, kept when its future is done
     interrupted = False
     try:
         scenarios = sorted({spec.scenario for spec in specs})
@@ -262,7 +263,9 @@ def run_campaign(
                         for spec in scenario_specs:
                             result.outcomes[spec.name] = RunOutcome(spec.name, "", "failed", False, "", 0.0, failure)
                         continue
-                    runs.update(_submit_runs(client, scenario_specs, setup, store, result, report, probe))
+                    scenario_runs = _submit_runs(client, scenario_specs, setup, store, result, report, probe)
+                    runs.update(scenario_runs)
+                    submitted.extend(scenario_runs.values())
                 else:
                     spec, inputs = runs.pop(future)
                     try:
@@ -298,8 +301,10 @@ def run_campaign(
         if cluster is not None:  # its workers are gone: what they left half-written is an orphan
             for spec in specs:
                 store.remove_temporaries(spec)
-        finished = sum(1 for outcome in result.outcomes.values() if outcome.status != "failed")
-        finished += sum(1 for spec, inputs in runs.values() if store.is_done(spec, inputs.key))  # done since
+        # Read from the store: Ctrl-C may land after a run's future was taken and before its outcome was noted.
+        stored = {name for name, outcome in result.outcomes.items() if outcome.status != "failed"}
+        stored |= {spec.name for spec, inputs in submitted if store.is_done(spec, inputs.key)}
+        finished = len(stored)
         report(f"campaign: interrupted; {finished} of {len(specs)} runs finished and stored, the next call runs the rest")
         raise CampaignInterrupted(finished, len(specs))
     result.wall_time = time.perf_counter() - start
