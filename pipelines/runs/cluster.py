@@ -8,9 +8,18 @@ task at a time and a killed worker loses no queued run.
 ``running_count``: how many of some task keys are executing now, asked of the scheduler (a
 worker inside a long C++ call cannot answer until it returns); a worker executes at most one
 task per thread, and tasks assigned beyond that wait in its queue.
+
+``SyncCancelRace``: a logging filter ``dask_client`` puts on tornado's error logger. When Ctrl-C lands
+in one of the client's blocking calls before ``distributed.utils.sync`` has made its future, its
+cancel callback reads the unassigned variable and tornado logs that ``NameError`` with a traceback
+(distributed 2026.11). The interrupt itself reaches the campaign, which stops cleanly; the filter
+drops that one record, so that Ctrl-C prints no traceback.
 """
 
 from __future__ import annotations
+
+import logging
+import traceback
 
 DEFAULT_WORKERS = 2
 DEFAULT_WORKER_MEMORY = "1GiB"
@@ -20,9 +29,28 @@ class ClusterError(RuntimeError):
     """The Dask scheduler cannot be reached."""
 
 
+class SyncCancelRace(logging.Filter):
+    """Drops the record of distributed's ``sync`` cancel callback failing on its unassigned future."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        error = record.exc_info[1] if record.exc_info else None
+        if not isinstance(error, NameError) or error.__traceback__ is None:
+            return True
+        frames = [frame.f_code for frame, _ in traceback.walk_tb(error.__traceback__)]
+        return not any(code.co_name == "cancel" and code.co_filename.endswith("distributed/utils.py") for code in frames)
+
+
+def _filter_sync_cancel_race() -> None:
+    log = logging.getLogger("tornado.application")
+    if not any(isinstance(existing, SyncCancelRace) for existing in log.filters):
+        log.addFilter(SyncCancelRace())
+
+
 def dask_client(scheduler_address: str | None, workers: int = DEFAULT_WORKERS, memory: str = DEFAULT_WORKER_MEMORY):
     """(client, the local cluster it owns or None for an existing scheduler)."""
     from distributed import Client, LocalCluster
+
+    _filter_sync_cancel_race()
 
     if scheduler_address:
         try:
